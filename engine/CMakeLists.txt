@@ -4,6 +4,7 @@ add_library(tandem_engine STATIC
   src/bullet_shapes.cpp
   src/ft_noise.cpp
   src/geometry_scene.cpp
+  src/link_weld_constraint.cpp
   src/multibody.cpp
   src/triangle_mesh.cpp
   src/urdf_model.cpp

@@ -2,7 +2,6 @@
 
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
-#include <BulletDynamics/Featherstone/btMultiBodyFixedConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 #include <BulletSoftBody/btSoftBodyHelpers.h>
@@ -17,6 +16,7 @@
 #include <sstream>
 
 #include "bullet_shapes.hpp"
+#include "tandem/engine/link_weld_constraint.hpp"
 #include "tandem/engine/triangle_mesh.hpp"
 #include "tandem/primitives/input_error.hpp"
 
@@ -132,7 +132,7 @@ struct World::Grasp {
   MultiBodyHandle robot;
   int link = -1;
   BodyHandle body;
-  std::unique_ptr<btMultiBodyFixedConstraint> constraint;
+  std::unique_ptr<LinkWeldConstraint> constraint;
   Eigen::Vector3d p_CPivot = Eigen::Vector3d::Zero();      // pivot in the link's COM frame
   Eigen::Matrix3d R_CFrame = Eigen::Matrix3d::Identity();  // constraint frame in the COM frame
   bool active = false;
@@ -503,7 +503,7 @@ GraspHandle World::make_grasp(MultiBodyHandle robot, int link, BodyHandle body) 
   // Bullet's error term is R_frameA^T R_WC^T R_WB, zero while welded).
   grasp->p_CPivot = R_WC.transpose() * (X_WB.translation() - p_WC);
   grasp->R_CFrame = R_WC.transpose() * X_WB.linear();
-  grasp->constraint = std::make_unique<btMultiBodyFixedConstraint>(
+  grasp->constraint = std::make_unique<LinkWeldConstraint>(
       &bt, b, target.rigid.get(), to_bt(grasp->p_CPivot), btVector3(0, 0, 0),
       to_bt(grasp->R_CFrame), btMatrix3x3::getIdentity());
   grasp->constraint->setMaxAppliedImpulse(1e6);
