@@ -61,10 +61,14 @@ struct NaiveDiscreteDof {
   }
 };
 
-void periodic_step(benchmark::State& bench) {
+// periodic_step runs the path the CPU selects (AVX2 where present); periodic_step_portable forces
+// the SSE2 path that every x86-64 has (same bits, see SimdPath).
+void run_periodic_step(benchmark::State& bench, bool portable) {
   const int dofs = static_cast<int>(bench.range(0));
-  const PeriodicDmp dmp({}, random_weights(kKernels, dofs, 1), Eigen::VectorXd::Zero(dofs),
-                        2.0 * std::numbers::pi);
+  PeriodicDmp dmp({}, random_weights(kKernels, dofs, 1), Eigen::VectorXd::Zero(dofs),
+                  2.0 * std::numbers::pi);
+  if (portable) dmp.set_simd_path(SimdPath::kPortable);
+  bench.SetLabel(dmp.basis().simd_path() == SimdPath::kAvx2 ? "avx2" : "portable");
   PeriodicDmpState state = dmp.initial_state(Eigen::VectorXd::Zero(dofs));
   PeriodicDmpWorkspace ws = dmp.make_workspace();
   for (auto _ : bench) {
@@ -73,6 +77,9 @@ void periodic_step(benchmark::State& bench) {
     benchmark::ClobberMemory();
   }
 }
+
+void periodic_step(benchmark::State& bench) { run_periodic_step(bench, false); }
+void periodic_step_portable(benchmark::State& bench) { run_periodic_step(bench, true); }
 
 void periodic_step_naive(benchmark::State& bench) {
   const int dofs = static_cast<int>(bench.range(0));
@@ -168,6 +175,7 @@ void batch_fit(benchmark::State& bench) {
 
 BENCHMARK(periodic_step)->Name("periodic_step")->Arg(1)->Arg(7)->Arg(14);
 BENCHMARK(periodic_step_naive)->Name("periodic_step_naive")->Arg(1)->Arg(7)->Arg(14);
+BENCHMARK(periodic_step_portable)->Name("periodic_step_portable")->Arg(1)->Arg(7)->Arg(14);
 BENCHMARK(discrete_step)->Name("discrete_step")->Arg(1)->Arg(7)->Arg(14);
 BENCHMARK(discrete_step_naive)->Name("discrete_step_naive")->Arg(1)->Arg(7)->Arg(14);
 BENCHMARK(batch_fit)->Name("batch_fit")->Args({1000, 7})->Unit(benchmark::kMicrosecond);

@@ -1,7 +1,6 @@
 #include "tandem/primitives/basis.hpp"
 
 #include <algorithm>
-#include <array>
 #include <bit>
 #include <cassert>
 #include <cmath>
@@ -25,14 +24,19 @@ constexpr int kMaxWindow = 63;
 // its Taylor polynomial of degree 13 (truncation below 1e-17 relative, Estrin's scheme), 2^n built
 // in the exponent bits. Rounding to nearest via the 1.5 * 2^52 shift keeps it branch-free and
 // vectorizable.
+// kClamp = false drops the clamp for callers whose arguments are known to lie in [-708, 708]; the
+// result is then the same.
+template <bool kClamp = true>
 inline double exp_kernel(double x) {
   constexpr double kLog2e = 1.4426950408889634;
   constexpr double kLn2Hi = 6.93147180369123816490e-01;
   constexpr double kLn2Lo = 1.90821492927058770002e-10;
   constexpr double kShift = 6755399441055744.0;
   // Written as selects (not std::min/max) so that loops over it if-convert and vectorize.
-  x = x < -708.0 ? -708.0 : x;  // NaN compares false and passes through
-  x = x > 708.0 ? 708.0 : x;
+  if constexpr (kClamp) {
+    x = x < -708.0 ? -708.0 : x;  // NaN compares false and passes through
+    x = x > 708.0 ? 708.0 : x;
+  }
   const double kd = x * kLog2e + kShift;
   const double n = kd - kShift;
   const double r = (x - n * kLn2Hi) - n * kLn2Lo;
@@ -77,28 +81,109 @@ inline void small_sincos(double d, double& s, double& c) {
   c = (c0 + d4 * c1) + d8 * (c2 + d4 * c3);
 }
 
-// Windowed von Mises values: psi_j = exp(h (c cos_o[j] + s sin_o[j] - 1)) for j < width, their
-// sum, and psi_j / sum. The argument and exp run fused over an even count (tables padded by one
-// entry); kPadded > 0 fixes that count at compile time so the loop unrolls.
-template <int kPadded>
-double window_values(int padded_runtime, int width, double h, double c, double s,
-                     const double* __restrict cos_o, const double* __restrict sin_o,
-                     double* __restrict values, double* __restrict window_psi,
-                     double* __restrict window) {
-  const int padded = kPadded > 0 ? kPadded : padded_runtime;
-  for (int j = 0; j < padded; ++j) values[j] = exp_kernel(h * (c * cos_o[j] + s * sin_o[j] - 1.0));
-  if (padded > width) values[width] = 0.0;
-  double sum_even = 0.0;
-  double sum_odd = 0.0;
-  for (int j = 0; j < padded; j += 2) {
-    sum_even += values[j];
-    sum_odd += values[j + 1];
+// Windowed von Mises values: psi_j = exp(h (c cos_o[j] + s sin_o[j] - 1)) for j < padded (the
+// tables have one padding entry; psi[width] is then set to 0), returned with their sum. kPadded > 0
+// fixes the count at compile time so that the loop unrolls. The arguments lie in [-2h, 0] (up to
+// rounding), so kClamp = false is exact for h <= kNoClampWidth. Only additions and multiplications
+// in a fixed order: every instruction set computes the same bits.
+constexpr double kNoClampWidth = 350.0;
+
+// v[0] + ... + v[N-1] as a balanced tree of additions (fixed order).
+template <int N>
+[[gnu::always_inline]] inline double pairwise_sum(const double* v) {
+  if constexpr (N == 1) {
+    return v[0];
+  } else {
+    return pairwise_sum<N / 2>(v) + pairwise_sum<N - N / 2>(v + N / 2);
   }
-  const double sum = sum_even + sum_odd;
-  const double inv = sum > 0.0 ? 1.0 / sum : 0.0;
-  for (int j = 0; j < width; ++j) window_psi[j] = values[j];
-  for (int j = 0; j < width; ++j) window[j] = values[j] * inv;
-  return sum;
+}
+
+template <int kPadded, bool kClamp>
+[[gnu::always_inline]] inline double window_values(int padded_runtime, int width, double h,
+                                                   double c, double s,
+                                                   const double* __restrict cos_o,
+                                                   const double* __restrict sin_o,
+                                                   double* __restrict psi) {
+  const int padded = kPadded > 0 ? kPadded : padded_runtime;
+  for (int j = 0; j < padded; ++j) {
+    psi[j] = exp_kernel<kClamp>(h * (c * cos_o[j] + s * sin_o[j] - 1.0));
+  }
+  if (padded > width) psi[width] = 0.0;
+  if constexpr (kPadded > 0) {
+    return pairwise_sum<kPadded>(psi);  // log2 depth: the sum is on the step's critical path
+  } else {
+    double sum_even = 0.0;
+    double sum_odd = 0.0;
+    for (int j = 0; j < padded; j += 2) {
+      sum_even += psi[j];
+      sum_odd += psi[j + 1];
+    }
+    return sum_even + sum_odd;
+  }
+}
+
+using WindowKernel = double (*)(int padded, int width, double h, double c, double s,
+                                const double* cos_o, const double* sin_o, double* psi);
+
+template <int kPadded, bool kClamp>
+double window_portable(int padded, int width, double h, double c, double s, const double* cos_o,
+                       const double* sin_o, double* psi) {
+  return window_values<kPadded, kClamp>(padded, width, h, c, s, cos_o, sin_o, psi);
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+constexpr bool kHaveAvx2Build = true;
+// The same source compiled for 4-wide AVX2 registers. "avx2" without "fma": no multiply-add is
+// contracted, so the results equal the portable (SSE2) build bit for bit.
+template <int kPadded, bool kClamp>
+__attribute__((target("avx2"))) double window_avx2(int padded, int width, double h, double c,
+                                                   double s, const double* cos_o,
+                                                   const double* sin_o, double* psi) {
+  return window_values<kPadded, kClamp>(padded, width, h, c, s, cos_o, sin_o, psi);
+}
+bool cpu_has_avx2() { return __builtin_cpu_supports("avx2") != 0; }
+#else
+constexpr bool kHaveAvx2Build = false;
+template <int kPadded, bool kClamp>
+double window_avx2(int padded, int width, double h, double c, double s, const double* cos_o,
+                   const double* sin_o, double* psi) {
+  return window_values<kPadded, kClamp>(padded, width, h, c, s, cos_o, sin_o, psi);
+}
+bool cpu_has_avx2() { return false; }
+#endif
+
+template <int kPadded, bool kAvx2>
+WindowKernel window_kernel_for(bool clamp) {
+  if constexpr (kAvx2) {
+    return clamp ? &window_avx2<kPadded, true> : &window_avx2<kPadded, false>;
+  } else {
+    return clamp ? &window_portable<kPadded, true> : &window_portable<kPadded, false>;
+  }
+}
+
+// Kernel for `padded` values (even): an unrolled instance up to 16, the generic loop beyond.
+template <bool kAvx2>
+WindowKernel select_window_kernel(int padded, bool clamp) {
+  switch (padded) {
+    case 2:
+      return window_kernel_for<2, kAvx2>(clamp);
+    case 4:
+      return window_kernel_for<4, kAvx2>(clamp);
+    case 6:
+      return window_kernel_for<6, kAvx2>(clamp);
+    case 8:
+      return window_kernel_for<8, kAvx2>(clamp);
+    case 10:
+      return window_kernel_for<10, kAvx2>(clamp);
+    case 12:
+      return window_kernel_for<12, kAvx2>(clamp);
+    case 14:
+      return window_kernel_for<14, kAvx2>(clamp);
+    case 16:
+      return window_kernel_for<16, kAvx2>(clamp);
+    default:
+      return window_kernel_for<0, kAvx2>(clamp);
+  }
 }
 
 void check_count_and_overlap(const char* where, int kernels, double overlap) {
@@ -185,6 +270,23 @@ Basis::Basis(Kernel kernel, Eigen::VectorXd centres, Eigen::VectorXd widths)
       }
     }
   }
+  set_simd_path(simd_path_supported(SimdPath::kAvx2) ? SimdPath::kAvx2 : SimdPath::kPortable);
+}
+
+bool Basis::simd_path_supported(SimdPath path) {
+  return path == SimdPath::kPortable || (kHaveAvx2Build && cpu_has_avx2());
+}
+
+void Basis::set_simd_path(SimdPath path) {
+  if (!simd_path_supported(path)) {
+    throw InputError("Basis::set_simd_path: this CPU or build has no AVX2");
+  }
+  simd_path_ = path;
+  if (window_half_ < 0) return;
+  const int padded = (2 * window_half_ + 2) & ~1;
+  const bool clamp = !(widths_[0] <= kNoClampWidth);
+  window_kernel_ = path == SimdPath::kAvx2 ? select_window_kernel<true>(padded, clamp)
+                                           : select_window_kernel<false>(padded, clamp);
 }
 
 double fast_exp(double x) { return exp_kernel(x); }
@@ -246,45 +348,23 @@ void Basis::evaluate_impl(double phase, BasisActivation& out, bool dense) const 
     const int width = 2 * m + 1;
     const double h = widths_[0];
     const int padded = (width + 1) & ~1;
-    std::array<double, kMaxWindow + 1> values;
-    double* normalized = out.normalized.data();
+    // Straight into support_psi: it has kernels() >= padded entries (width < kernels()).
+    double* values = out.support_psi.data();
+    const double sum =
+        window_kernel_(padded, width, h, c, s, cos_offsets_.data(), sin_offsets_.data(), values);
+    const double inv = sum > 0.0 ? 1.0 / sum : 0.0;
     double* window = out.support_normalized.data();
-    double sum = 0.0;
-    const auto run = [&]<int kPadded>() {
-      sum = window_values<kPadded>(padded, width, h, c, s, cos_offsets_.data(), sin_offsets_.data(),
-                                   values.data(), out.support_psi.data(), window);
-    };
-    switch (padded) {
-      case 2:
-        run.template operator()<2>();
-        break;
-      case 4:
-        run.template operator()<4>();
-        break;
-      case 6:
-        run.template operator()<6>();
-        break;
-      case 8:
-        run.template operator()<8>();
-        break;
-      case 10:
-        run.template operator()<10>();
-        break;
-      case 12:
-        run.template operator()<12>();
-        break;
-      case 14:
-        run.template operator()<14>();
-        break;
-      case 16:
-        run.template operator()<16>();
-        break;
-      default:
-        run.template operator()<0>();
-        break;
+    for (int j = 0; j < width; ++j) window[j] = values[j] * inv;
+    double* normalized = out.normalized.data();
+    // First kernel of the window; phases of a running DMP are wrapped to [0, 2 pi), so the
+    // remainder (an integer division, long latency) is needed only for other phases.
+    Eigen::Index first = static_cast<Eigen::Index>(k) - m;
+    if (first < 0 && first >= -n) {
+      first += n;
+    } else if (first < 0 || first >= n) {
+      first %= n;
+      if (first < 0) first += n;
     }
-    Eigen::Index first = (static_cast<Eigen::Index>(k) - m) % n;
-    if (first < 0) first += n;
     if (dense) {
       out.psi.setZero();
       out.normalized.setZero();

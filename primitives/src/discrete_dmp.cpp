@@ -121,7 +121,7 @@ DiscreteDmpWorkspace DiscreteDmp::make_workspace() const {
 void DiscreteDmp::forcing(double x, const BasisActivation& activation,
                           Eigen::Ref<Eigen::VectorXd> f) const {
   assert(f.size() == goal_.size() && activation.normalized.size() == weights_.rows());
-  accumulate_forcing(weights_doubled_, activation, x, f.data());
+  accumulate_forcing(weights_doubled_, activation, x, f.data(), basis_.simd_path());
   if (params_.amplitude_scaling) f.array() *= goal_.array() - start_.array();
 }
 
@@ -166,10 +166,17 @@ void DiscreteDmp::step_impl(DiscreteDmpState& state, double dt_s, DiscreteDmpWor
 
   if (params_.integrator == DmpIntegrator::kSemiImplicitEuler) {
     const double h = dt_s * inv_tau;
-    detail::dispatch_dofs(dofs, [&]<int kDofs>() {
-      detail::euler_loop<kDofs>(dofs, h, az, bz, g, f0, coupling_velocity, coupling_acceleration, y,
-                                z);
-    });
+    if (basis_.simd_path() == SimdPath::kAvx2) {
+      detail::dispatch_dofs(dofs, [&]<int kDofs>() {
+        detail::euler_loop_avx2<kDofs>(dofs, h, az, bz, g, f0, coupling_velocity,
+                                       coupling_acceleration, y, z);
+      });
+    } else {
+      detail::dispatch_dofs(dofs, [&]<int kDofs>() {
+        detail::euler_loop<kDofs>(dofs, h, az, bz, g, f0, coupling_velocity, coupling_acceleration,
+                                  y, z);
+      });
+    }
     state.x *= std::exp(-params_.alpha_x * h);
   } else {
     const double decay_half = std::exp(-0.5 * params_.alpha_x * dt_s * inv_tau);

@@ -12,8 +12,10 @@ namespace tandem::detail {
 // f_d = scale / sum * sum_j w(d, begin + j) psi_j over the activation's support (weights
 // D x 2N). Using raw psi keeps the division by the sum off the dot products' critical path.
 template <int kDofs>
-void forcing_loop(Eigen::Index dofs_runtime, const double* weights_doubled,
-                  const BasisActivation& activation, double scale, double* f) {
+[[gnu::always_inline]] inline void forcing_loop(Eigen::Index dofs_runtime,
+                                                const double* weights_doubled,
+                                                const BasisActivation& activation, double scale,
+                                                double* f) {
   const Eigen::Index dofs = kDofs > 0 ? kDofs : dofs_runtime;
   const Eigen::Index width = activation.support_size;
   const double* a = activation.support_psi.data();
@@ -40,9 +42,12 @@ void forcing_loop(Eigen::Index dofs_runtime, const double* weights_doubled,
 
 // Semi-implicit Euler on (y, z) with step h (= dt Omega or dt / tau); c, a may be null.
 template <int kDofs>
-void euler_loop(Eigen::Index dofs_runtime, double h, double alpha_z, double beta_z,
-                const double* __restrict g, const double* __restrict f, const double* __restrict c,
-                const double* __restrict a, double* __restrict y, double* __restrict z) {
+[[gnu::always_inline]] inline void euler_loop(Eigen::Index dofs_runtime, double h, double alpha_z,
+                                              double beta_z, const double* __restrict g,
+                                              const double* __restrict f,
+                                              const double* __restrict c,
+                                              const double* __restrict a, double* __restrict y,
+                                              double* __restrict z) {
   const Eigen::Index dofs = kDofs > 0 ? kDofs : dofs_runtime;
   if (c == nullptr) {
     for (Eigen::Index d = 0; d < dofs; ++d) {
@@ -56,6 +61,30 @@ void euler_loop(Eigen::Index dofs_runtime, double h, double alpha_z, double beta
     }
   }
 }
+
+// The same loops compiled for AVX2 (SimdPath::kAvx2). Without "fma" no multiply-add is contracted:
+// the results equal the portable build bit for bit.
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define TANDEM_TARGET_AVX2 __attribute__((target("avx2")))
+#else
+#define TANDEM_TARGET_AVX2
+#endif
+
+template <int kDofs>
+TANDEM_TARGET_AVX2 void forcing_loop_avx2(Eigen::Index dofs_runtime, const double* weights_doubled,
+                                          const BasisActivation& activation, double scale,
+                                          double* f) {
+  forcing_loop<kDofs>(dofs_runtime, weights_doubled, activation, scale, f);
+}
+
+template <int kDofs>
+TANDEM_TARGET_AVX2 void euler_loop_avx2(Eigen::Index dofs_runtime, double h, double alpha_z,
+                                        double beta_z, const double* g, const double* f,
+                                        const double* c, const double* a, double* y, double* z) {
+  euler_loop<kDofs>(dofs_runtime, h, alpha_z, beta_z, g, f, c, a, y, z);
+}
+
+#undef TANDEM_TARGET_AVX2
 
 // Calls body.template operator()<k>() with k = dofs for 1..16, else k = 0 (generic).
 template <typename Body>

@@ -38,12 +38,18 @@ void check_amplitude(const char* where, double amplitude) {
 }  // namespace
 
 void accumulate_forcing(const Eigen::MatrixXd& weights_doubled, const BasisActivation& activation,
-                        double scale, double* f) {
+                        double scale, double* f, SimdPath path) {
   assert(weights_doubled.cols() == 2 * activation.normalized.size());
   const Eigen::Index dofs = weights_doubled.rows();
-  detail::dispatch_dofs(dofs, [&]<int kDofs>() {
-    detail::forcing_loop<kDofs>(dofs, weights_doubled.data(), activation, scale, f);
-  });
+  if (path == SimdPath::kAvx2) {
+    detail::dispatch_dofs(dofs, [&]<int kDofs>() {
+      detail::forcing_loop_avx2<kDofs>(dofs, weights_doubled.data(), activation, scale, f);
+    });
+  } else {
+    detail::dispatch_dofs(dofs, [&]<int kDofs>() {
+      detail::forcing_loop<kDofs>(dofs, weights_doubled.data(), activation, scale, f);
+    });
+  }
 }
 
 void PeriodicDmpParams::validate() const {
@@ -148,7 +154,7 @@ PeriodicDmpWorkspace PeriodicDmp::make_workspace() const {
 
 void PeriodicDmp::forcing(const BasisActivation& activation, Eigen::Ref<Eigen::VectorXd> f) const {
   assert(f.size() == goal_.size() && activation.normalized.size() == weights_.rows());
-  accumulate_forcing(weights_doubled_, activation, amplitude_, f.data());
+  accumulate_forcing(weights_doubled_, activation, amplitude_, f.data(), basis_.simd_path());
 }
 
 void PeriodicDmp::velocity(const PeriodicDmpState& state, Eigen::Ref<Eigen::VectorXd> yd) const {
@@ -192,10 +198,17 @@ void PeriodicDmp::step_impl(PeriodicDmpState& state, double dt_s, PeriodicDmpWor
 
   if (params_.integrator == DmpIntegrator::kSemiImplicitEuler) {
     const double h = dt_s * omega;
-    detail::dispatch_dofs(dofs, [&]<int kDofs>() {
-      detail::euler_loop<kDofs>(dofs, h, az, bz, g, f0, coupling_velocity, coupling_acceleration, y,
-                                z);
-    });
+    if (basis_.simd_path() == SimdPath::kAvx2) {
+      detail::dispatch_dofs(dofs, [&]<int kDofs>() {
+        detail::euler_loop_avx2<kDofs>(dofs, h, az, bz, g, f0, coupling_velocity,
+                                       coupling_acceleration, y, z);
+      });
+    } else {
+      detail::dispatch_dofs(dofs, [&]<int kDofs>() {
+        detail::euler_loop<kDofs>(dofs, h, az, bz, g, f0, coupling_velocity, coupling_acceleration,
+                                  y, z);
+      });
+    }
   } else {
     basis_.evaluate_support(wrap_phase(state.phase_rad + 0.5 * omega * dt_s), ws.activation_mid);
     basis_.evaluate_support(wrap_phase(state.phase_rad + omega * dt_s), ws.activation_end);

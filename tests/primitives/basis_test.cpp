@@ -105,6 +105,37 @@ TEST(Basis, ActivationMatrixRowsEqualEvaluate) {
   }
 }
 
+// Identical IEEE operations in the same order on both instruction sets: the activations must match
+// bit for bit (not to a tolerance), which keeps runs byte-identical across CPUs.
+TEST(Basis, SimdPathsGiveIdenticalBits) {
+  if (!Basis::simd_path_supported(SimdPath::kAvx2)) GTEST_SKIP() << "this CPU has no AVX2";
+  std::mt19937_64 rng(11);  // fixed seed
+  std::uniform_real_distribution<double> u(-10.0, 20.0);
+  // Widths from 9 (5 kernels, 0.9) to 1680 (60 kernels, 0.1): both sides of the clamp-free limit.
+  for (int kernels : {5, 25, 60}) {
+    for (double overlap : {0.1, 0.5, 0.9}) {
+      Basis portable = Basis::von_mises(kernels, overlap);
+      Basis avx2 = portable;
+      portable.set_simd_path(SimdPath::kPortable);
+      avx2.set_simd_path(SimdPath::kAvx2);
+      EXPECT_EQ(portable.simd_path(), SimdPath::kPortable);
+      EXPECT_EQ(avx2.simd_path(), SimdPath::kAvx2);
+      BasisActivation a(kernels);
+      BasisActivation b(kernels);
+      for (int i = 0; i < 2000; ++i) {
+        const double phase = i < 1000 ? 2.0 * kPi * i / 1000.0 : u(rng);
+        portable.evaluate(phase, a);
+        avx2.evaluate(phase, b);
+        ASSERT_EQ(a.sum, b.sum) << kernels << " " << overlap << " " << phase;
+        ASSERT_EQ(a.psi, b.psi) << kernels << " " << overlap << " " << phase;
+        ASSERT_EQ(a.normalized, b.normalized) << kernels << " " << overlap << " " << phase;
+        ASSERT_EQ(a.support_begin, b.support_begin);
+        ASSERT_EQ(a.support_size, b.support_size);
+      }
+    }
+  }
+}
+
 TEST(Basis, BadInputNamesWhatAndWhere) {
   try {
     Basis::von_mises(1, 0.5);

@@ -220,6 +220,39 @@ TEST(DiscreteDmp, ConstantCouplingShiftsTheEquilibrium) {
   EXPECT_NEAR(state.z[0], -0.24, 1e-9);
 }
 
+// The AVX2 forcing and Euler loops run the portable loops' operations in the same order: rollouts
+// agree bit for bit, with and without coupling terms.
+TEST(DiscreteDmp, SimdPathsGiveIdenticalRollouts) {
+  if (!Basis::simd_path_supported(SimdPath::kAvx2)) GTEST_SKIP() << "this CPU has no AVX2";
+  for (int dofs : {1, 7, 14}) {
+    DiscreteDmpParams params;
+    const Eigen::MatrixXd weights = Eigen::MatrixXd::Random(params.kernels, dofs) * 100.0;
+    DiscreteDmp portable(params, weights, Eigen::VectorXd::Zero(dofs),
+                         Eigen::VectorXd::LinSpaced(dofs, 0.5, 1.5), 1.0);
+    DiscreteDmp avx2 = portable;
+    portable.set_simd_path(SimdPath::kPortable);
+    avx2.set_simd_path(SimdPath::kAvx2);
+    DiscreteDmpState a = portable.initial_state();
+    DiscreteDmpState b = a;
+    DiscreteDmpWorkspace wa = portable.make_workspace();
+    DiscreteDmpWorkspace wb = avx2.make_workspace();
+    const Eigen::VectorXd c = Eigen::VectorXd::Constant(dofs, 0.05);
+    const Eigen::VectorXd d = Eigen::VectorXd::Constant(dofs, -2.0);
+    for (int k = 0; k < 1200; ++k) {
+      if (k < 600) {
+        portable.step(a, 1e-3, wa);
+        avx2.step(b, 1e-3, wb);
+      } else {
+        portable.step(a, 1e-3, wa, c, d);
+        avx2.step(b, 1e-3, wb, c, d);
+      }
+    }
+    EXPECT_EQ(a.y, b.y) << dofs;
+    EXPECT_EQ(a.z, b.z) << dofs;
+    EXPECT_EQ(a.x, b.x) << dofs;
+  }
+}
+
 TEST(DiscreteDmp, StepDoesNotAllocate) {
   for (DmpIntegrator integrator :
        {DmpIntegrator::kSemiImplicitEuler, DmpIntegrator::kRungeKutta4}) {

@@ -261,6 +261,38 @@ TEST(PeriodicDmp, ConstantCouplingShiftsTheCycle) {
   EXPECT_NEAR(state.y[0], 0.01, 1e-9);
 }
 
+// The AVX2 step (basis, forcing and Euler loops) runs the portable step's operations in the same
+// order: rollouts agree bit for bit, with and without coupling terms, for several DOF counts.
+TEST(PeriodicDmp, SimdPathsGiveIdenticalRollouts) {
+  if (!Basis::simd_path_supported(SimdPath::kAvx2)) GTEST_SKIP() << "this CPU has no AVX2";
+  for (int dofs : {1, 7, 14, 20}) {
+    const Eigen::MatrixXd weights = Eigen::MatrixXd::Random(25, dofs) * 50.0;  // fixed sequence
+    PeriodicDmp portable({}, weights, Eigen::VectorXd::Constant(dofs, 0.2), 2.0 * kPi);
+    PeriodicDmp avx2 = portable;
+    portable.set_simd_path(SimdPath::kPortable);
+    avx2.set_simd_path(SimdPath::kAvx2);
+    PeriodicDmpState a = portable.initial_state(Eigen::VectorXd::Zero(dofs));
+    PeriodicDmpState b = a;
+    PeriodicDmpWorkspace wa = portable.make_workspace();
+    PeriodicDmpWorkspace wb = avx2.make_workspace();
+    const Eigen::VectorXd c = Eigen::VectorXd::LinSpaced(dofs, -0.1, 0.1);
+    const Eigen::VectorXd d = Eigen::VectorXd::LinSpaced(dofs, 0.5, -0.5);
+    for (int k = 0; k < 3000; ++k) {
+      if (k < 1500) {
+        portable.step(a, 1e-3, wa);
+        avx2.step(b, 1e-3, wb);
+      } else {
+        portable.step(a, 1e-3, wa, c, d);
+        avx2.step(b, 1e-3, wb, c, d);
+      }
+    }
+    EXPECT_EQ(a.y, b.y) << dofs;
+    EXPECT_EQ(a.z, b.z) << dofs;
+    EXPECT_EQ(a.phase_rad, b.phase_rad) << dofs;
+    EXPECT_GT(a.y.cwiseAbs().maxCoeff(), 0.01);  // the rollout moved
+  }
+}
+
 TEST(PeriodicDmp, SharedActivationStepEqualsOwnStep) {
   const double dt_s = 1e-3;
   PeriodicDmpFit fit = fit_periodic_dmp({}, demo_samples(dt_s, 2000), dt_s, kOmega);

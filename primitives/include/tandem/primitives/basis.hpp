@@ -38,6 +38,11 @@ struct BasisActivation {
   Eigen::VectorXd support_psi;
 };
 
+/// Instruction set of the windowed von Mises evaluation. Both paths run the same additions and
+/// multiplications in the same order (no fused multiply-add), so they give identical bits; kAvx2
+/// does four kernels per instruction instead of two.
+enum class SimdPath { kPortable, kAvx2 };
+
 /// An immutable set of N kernels: family, centres c_i and widths h_i.
 ///
 /// Stable API (used by the regression and learning modules): evaluate(), activation_matrix(),
@@ -81,6 +86,12 @@ class Basis {
   /// a DMP's forcing term. Does not allocate.
   void evaluate_support(double phase, BasisActivation& out) const;
 
+  /// The path in use: kAvx2 where the CPU has it (chosen at construction), else kPortable.
+  SimdPath simd_path() const { return simd_path_; }
+  /// Selects a path (for comparisons and diagnostics); throws InputError if the CPU lacks it.
+  void set_simd_path(SimdPath path);
+  static bool simd_path_supported(SimdPath path);
+
   /// Activation matrix T x N for T phases: raw psi, or normalized rows if `normalized`.
   Eigen::MatrixXd activation_matrix(const Eigen::Ref<const Eigen::VectorXd>& phases,
                                     bool normalized) const;
@@ -100,6 +111,10 @@ class Basis {
   double inv_spacing_ = 0.0;
   Eigen::ArrayXd cos_offsets_;
   Eigen::ArrayXd sin_offsets_;
+  SimdPath simd_path_ = SimdPath::kPortable;
+  // Values and sum of the window for the chosen path (see basis.cpp).
+  double (*window_kernel_)(int padded, int width, double h, double c, double s, const double* cos_o,
+                           const double* sin_o, double* psi) = nullptr;
 };
 
 /// exp(x) for |x| <= 708 (clamped beyond; NaN stays NaN), within a few ulp of std::exp; written

@@ -67,6 +67,10 @@ class DiscreteDmp {
 
   const DiscreteDmpParams& params() const { return params_; }
   const Basis& basis() const { return basis_; }
+  /// Instruction set of the basis and the step's loops (default: the best the CPU has). Both
+  /// paths compute the same bits; selecting one is for comparisons. Throws InputError if the CPU
+  /// lacks it.
+  void set_simd_path(SimdPath path) { basis_.set_simd_path(path); }
   int dofs() const { return static_cast<int>(goal_.size()); }
   int kernels() const { return params_.kernels; }
 

@@ -62,6 +62,10 @@ class PeriodicDmp {
 
   const PeriodicDmpParams& params() const { return params_; }
   const Basis& basis() const { return basis_; }
+  /// Instruction set of the basis and the step's loops (default: the best the CPU has). Both
+  /// paths compute the same bits; selecting one is for comparisons. Throws InputError if the CPU
+  /// lacks it.
+  void set_simd_path(SimdPath path) { basis_.set_simd_path(path); }
   int dofs() const { return static_cast<int>(goal_.size()); }
   int kernels() const { return params_.kernels; }
 
@@ -117,8 +121,9 @@ class PeriodicDmp {
 
 /// f_d = scale * sum_i w_id normalized_i over the activation's support, with `weights_doubled`
 /// the transposed weights twice side by side (D x 2N) so that a support window never wraps; f has
-/// D entries. Shared by the DMPs; no allocation.
+/// D entries. Shared by the DMPs; no allocation. `path` selects the instruction set (the same
+/// bits either way, see SimdPath); kAvx2 requires Basis::simd_path_supported(SimdPath::kAvx2).
 void accumulate_forcing(const Eigen::MatrixXd& weights_doubled, const BasisActivation& activation,
-                        double scale, double* f);
+                        double scale, double* f, SimdPath path = SimdPath::kPortable);
 
 }  // namespace tandem
