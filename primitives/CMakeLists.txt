@@ -1,5 +1,6 @@
 add_library(tandem_primitives STATIC
   src/basis.cpp
+  src/simd_path.cpp
   src/batch_lwr.cpp
   src/dmp_integrator.cpp
   src/periodic_dmp.cpp

@@ -15,7 +15,7 @@ if(TARGET tandem_primitives)
   tandem_add_test(primitives/regression_no_malloc_test.cpp LIBS Eigen3::Eigen)
   target_sources(test_primitives_regression_no_malloc PRIVATE
     ${PROJECT_SOURCE_DIR}/primitives/src/ilwr.cpp ${PROJECT_SOURCE_DIR}/primitives/src/rls.cpp
-    ${PROJECT_SOURCE_DIR}/primitives/src/afo.cpp)
+    ${PROJECT_SOURCE_DIR}/primitives/src/afo.cpp ${PROJECT_SOURCE_DIR}/primitives/src/simd_path.cpp)
   target_include_directories(test_primitives_regression_no_malloc PRIVATE
     ${PROJECT_SOURCE_DIR}/primitives/include)
   target_compile_definitions(test_primitives_regression_no_malloc PRIVATE EIGEN_RUNTIME_NO_MALLOC)

@@ -68,7 +68,7 @@ void run_periodic_step(benchmark::State& bench, bool portable) {
   PeriodicDmp dmp({}, random_weights(kKernels, dofs, 1), Eigen::VectorXd::Zero(dofs),
                   2.0 * std::numbers::pi);
   if (portable) dmp.set_simd_path(SimdPath::kPortable);
-  bench.SetLabel(dmp.basis().simd_path() == SimdPath::kAvx2 ? "avx2" : "portable");
+  bench.SetLabel(simd_path_name(dmp.basis().simd_path()));
   PeriodicDmpState state = dmp.initial_state(Eigen::VectorXd::Zero(dofs));
   PeriodicDmpWorkspace ws = dmp.make_workspace();
   for (auto _ : bench) {

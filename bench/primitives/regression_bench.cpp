@@ -45,12 +45,15 @@ Phases make_phases(int dofs) {
   return phases;
 }
 
-void ilwr_update(benchmark::State& state) {
+// ilwr_update: the path the CPU selects (AVX2 where present); ilwr_update_portable: SSE2.
+void run_ilwr_update(benchmark::State& state, bool portable) {
   const int dofs = static_cast<int>(state.range(0));
   const Phases phases = make_phases(dofs);
   IlwrParams params;
   params.forgetting = 0.99;  // P2 feed-forward learning
   Ilwr ilwr(kKernels, dofs, params);
+  if (portable) ilwr.set_simd_path(SimdPath::kPortable);
+  state.SetLabel(simd_path_name(ilwr.simd_path()));
   int k = 0;
   for (auto _ : state) {
     ilwr.update(phases.activations[k].psi, 1.0, phases.targets[k]);
@@ -59,6 +62,13 @@ void ilwr_update(benchmark::State& state) {
     k = k + 1 == kTicksPerPeriod ? 0 : k + 1;
   }
 }
+void ilwr_update(benchmark::State& state) { run_ilwr_update(state, false); }
+void ilwr_update_portable(benchmark::State& state) { run_ilwr_update(state, true); }
+BENCHMARK(ilwr_update_portable)
+    ->Name("ilwr_update_portable")
+    ->ComputeStatistics("min", minimum)
+    ->Arg(1)
+    ->Arg(7);
 BENCHMARK(ilwr_update)->Name("ilwr_update")->ComputeStatistics("min", minimum)->Arg(1)->Arg(7);
 
 // Naive reference: each DOF keeps its own P and applies eq 8 literally (division by psi).

@@ -10,6 +10,7 @@
 #include <string>
 #include <utility>
 
+#include "simd.hpp"
 #include "tandem/primitives/input_error.hpp"
 
 namespace tandem {
@@ -131,26 +132,12 @@ double window_portable(int padded, int width, double h, double c, double s, cons
   return window_values<kPadded, kClamp>(padded, width, h, c, s, cos_o, sin_o, psi);
 }
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-constexpr bool kHaveAvx2Build = true;
-// The same source compiled for 4-wide AVX2 registers. "avx2" without "fma": no multiply-add is
-// contracted, so the results equal the portable (SSE2) build bit for bit.
+// The same source compiled for 4-wide AVX2 registers (see simd.hpp): equal bits.
 template <int kPadded, bool kClamp>
-__attribute__((target("avx2"))) double window_avx2(int padded, int width, double h, double c,
-                                                   double s, const double* cos_o,
-                                                   const double* sin_o, double* psi) {
+TANDEM_TARGET_AVX2 double window_avx2(int padded, int width, double h, double c, double s,
+                                      const double* cos_o, const double* sin_o, double* psi) {
   return window_values<kPadded, kClamp>(padded, width, h, c, s, cos_o, sin_o, psi);
 }
-bool cpu_has_avx2() { return __builtin_cpu_supports("avx2") != 0; }
-#else
-constexpr bool kHaveAvx2Build = false;
-template <int kPadded, bool kClamp>
-double window_avx2(int padded, int width, double h, double c, double s, const double* cos_o,
-                   const double* sin_o, double* psi) {
-  return window_values<kPadded, kClamp>(padded, width, h, c, s, cos_o, sin_o, psi);
-}
-bool cpu_has_avx2() { return false; }
-#endif
 
 template <int kPadded, bool kAvx2>
 WindowKernel window_kernel_for(bool clamp) {
@@ -270,16 +257,13 @@ Basis::Basis(Kernel kernel, Eigen::VectorXd centres, Eigen::VectorXd widths)
       }
     }
   }
-  set_simd_path(simd_path_supported(SimdPath::kAvx2) ? SimdPath::kAvx2 : SimdPath::kPortable);
-}
-
-bool Basis::simd_path_supported(SimdPath path) {
-  return path == SimdPath::kPortable || (kHaveAvx2Build && cpu_has_avx2());
+  set_simd_path(default_simd_path());
 }
 
 void Basis::set_simd_path(SimdPath path) {
   if (!simd_path_supported(path)) {
-    throw InputError("Basis::set_simd_path: this CPU or build has no AVX2");
+    throw InputError(std::string("Basis::set_simd_path: this CPU or build cannot run '") +
+                     simd_path_name(path) + "'");
   }
   simd_path_ = path;
   if (window_half_ < 0) return;

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 
+#include "simd.hpp"
 #include "tandem/primitives/basis.hpp"
 
 namespace tandem::detail {
@@ -62,14 +63,7 @@ template <int kDofs>
   }
 }
 
-// The same loops compiled for AVX2 (SimdPath::kAvx2). Without "fma" no multiply-add is contracted:
-// the results equal the portable build bit for bit.
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#define TANDEM_TARGET_AVX2 __attribute__((target("avx2")))
-#else
-#define TANDEM_TARGET_AVX2
-#endif
-
+// The same loops compiled for AVX2 (SimdPath::kAvx2, see simd.hpp): equal bits.
 template <int kDofs>
 TANDEM_TARGET_AVX2 void forcing_loop_avx2(Eigen::Index dofs_runtime, const double* weights_doubled,
                                           const BasisActivation& activation, double scale,
@@ -83,8 +77,6 @@ TANDEM_TARGET_AVX2 void euler_loop_avx2(Eigen::Index dofs_runtime, double h, dou
                                         const double* c, const double* a, double* y, double* z) {
   euler_loop<kDofs>(dofs_runtime, h, alpha_z, beta_z, g, f, c, a, y, z);
 }
-
-#undef TANDEM_TARGET_AVX2
 
 // Calls body.template operator()<k>() with k = dofs for 1..16, else k = 0 (generic).
 template <typename Body>

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "messages.hpp"
+#include "simd.hpp"
 #include "tandem/primitives/input_error.hpp"
 
 namespace tandem {
@@ -17,14 +18,45 @@ using detail::throw_size;
 
 // Eq 8, P - P^2 r^2 / (lambda / psi + P r^2) all over lambda, simplifies exactly to
 // P / (lambda + P r^2 psi): no division by psi = 0 far from the kernel centre, no cancellation.
-void update_p(const IlwrParams& params, const Eigen::Ref<const Eigen::VectorXd>& activations,
-              double regressor, Eigen::VectorXd& p) {
-  const double lambda = params.forgetting;
+// Then eq 7 with the gain psi_i P_i r computed once for all DOFs, and the error of eq 9
+// (f_targ - w r, kGivenError = false) or the given one. Column-major weights: DOFs outside.
+template <bool kGivenError>
+[[gnu::always_inline]] inline void ilwr_step(Eigen::Index n, Eigen::Index dofs, double lambda,
+                                             double p_floor, double regressor,
+                                             const double* __restrict activations,
+                                             const double* __restrict values, double* __restrict p,
+                                             double* __restrict gain, double* __restrict weights) {
   const double r2 = regressor * regressor;
-  const Eigen::Index n = p.size();
   for (Eigen::Index i = 0; i < n; ++i) {
-    p[i] = std::max(p[i] / (lambda + r2 * p[i] * activations[i]), params.p_floor);
+    p[i] = std::max(p[i] / (lambda + r2 * p[i] * activations[i]), p_floor);
   }
+  for (Eigen::Index i = 0; i < n; ++i) gain[i] = activations[i] * p[i] * regressor;
+  for (Eigen::Index d = 0; d < dofs; ++d) {
+    const double v = values[d];
+    double* __restrict w = weights + d * n;
+    if constexpr (kGivenError) {
+      for (Eigen::Index i = 0; i < n; ++i) w[i] += gain[i] * v;
+    } else {
+      for (Eigen::Index i = 0; i < n; ++i) w[i] += gain[i] * (v - w[i] * regressor);
+    }
+  }
+}
+
+template <bool kGivenError>
+void ilwr_step_portable(Eigen::Index n, Eigen::Index dofs, double lambda, double p_floor,
+                        double regressor, const double* activations, const double* values,
+                        double* p, double* gain, double* weights) {
+  ilwr_step<kGivenError>(n, dofs, lambda, p_floor, regressor, activations, values, p, gain,
+                         weights);
+}
+
+template <bool kGivenError>
+TANDEM_TARGET_AVX2 void ilwr_step_avx2(Eigen::Index n, Eigen::Index dofs, double lambda,
+                                       double p_floor, double regressor, const double* activations,
+                                       const double* values, double* p, double* gain,
+                                       double* weights) {
+  ilwr_step<kGivenError>(n, dofs, lambda, p_floor, regressor, activations, values, p, gain,
+                         weights);
 }
 
 }  // namespace
@@ -54,6 +86,7 @@ Ilwr::Ilwr(int kernels, int dofs, IlwrParams params) : params_(params) {
   }
   weights_ = Eigen::MatrixXd::Zero(kernels, dofs);
   p_ = Eigen::VectorXd::Constant(kernels, params_.initial_p);
+  gain_ = Eigen::VectorXd::Zero(kernels);
 }
 
 void Ilwr::update(const Eigen::Ref<const Eigen::VectorXd>& activations, double regressor,
@@ -64,16 +97,7 @@ void Ilwr::update(const Eigen::Ref<const Eigen::VectorXd>& activations, double r
   if (targets.size() != weights_.cols()) {
     throw_size("Ilwr::update", "targets", weights_.cols(), targets.size());
   }
-  update_p(params_, activations, regressor, p_);
-  const Eigen::Index n = p_.size();
-  // Eq 7 with the error of eq 9; column-major weights: loop DOFs outside.
-  for (Eigen::Index d = 0; d < weights_.cols(); ++d) {
-    const double target = targets[d];
-    double* w = weights_.col(d).data();
-    for (Eigen::Index i = 0; i < n; ++i) {
-      w[i] += activations[i] * p_[i] * regressor * (target - w[i] * regressor);
-    }
-  }
+  run<false>(activations, regressor, targets);
 }
 
 void Ilwr::update_with_error(const Eigen::Ref<const Eigen::VectorXd>& activations, double regressor,
@@ -84,16 +108,24 @@ void Ilwr::update_with_error(const Eigen::Ref<const Eigen::VectorXd>& activation
   if (errors.size() != weights_.cols()) {
     throw_size("Ilwr::update_with_error", "errors", weights_.cols(), errors.size());
   }
-  update_p(params_, activations, regressor, p_);
-  const Eigen::Index n = p_.size();
-  // Eq 7 with the given error; same product order as update(), so equal errors give equal weights.
-  for (Eigen::Index d = 0; d < weights_.cols(); ++d) {
-    const double error = errors[d];
-    double* w = weights_.col(d).data();
-    for (Eigen::Index i = 0; i < n; ++i) {
-      w[i] += activations[i] * p_[i] * regressor * error;
-    }
+  run<true>(activations, regressor, errors);
+}
+
+template <bool kGivenError>
+void Ilwr::run(const Eigen::Ref<const Eigen::VectorXd>& activations, double regressor,
+               const Eigen::Ref<const Eigen::VectorXd>& values) {
+  const auto step = simd_path_ == SimdPath::kAvx2 ? &ilwr_step_avx2<kGivenError>
+                                                  : &ilwr_step_portable<kGivenError>;
+  step(p_.size(), weights_.cols(), params_.forgetting, params_.p_floor, regressor,
+       activations.data(), values.data(), p_.data(), gain_.data(), weights_.data());
+}
+
+void Ilwr::set_simd_path(SimdPath path) {
+  if (!simd_path_supported(path)) {
+    throw InputError(std::string("Ilwr::set_simd_path: this CPU or build cannot run '") +
+                     simd_path_name(path) + "'");
   }
+  simd_path_ = path;
 }
 
 void Ilwr::reset() {

@@ -108,7 +108,7 @@ TEST(Basis, ActivationMatrixRowsEqualEvaluate) {
 // Identical IEEE operations in the same order on both instruction sets: the activations must match
 // bit for bit (not to a tolerance), which keeps runs byte-identical across CPUs.
 TEST(Basis, SimdPathsGiveIdenticalBits) {
-  if (!Basis::simd_path_supported(SimdPath::kAvx2)) GTEST_SKIP() << "this CPU has no AVX2";
+  if (!simd_path_supported(SimdPath::kAvx2)) GTEST_SKIP() << "this CPU has no AVX2";
   std::mt19937_64 rng(11);  // fixed seed
   std::uniform_real_distribution<double> u(-10.0, 20.0);
   // Widths from 9 (5 kernels, 0.9) to 1680 (60 kernels, 0.1): both sides of the clamp-free limit.

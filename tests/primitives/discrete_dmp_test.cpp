@@ -223,7 +223,7 @@ TEST(DiscreteDmp, ConstantCouplingShiftsTheEquilibrium) {
 // The AVX2 forcing and Euler loops run the portable loops' operations in the same order: rollouts
 // agree bit for bit, with and without coupling terms.
 TEST(DiscreteDmp, SimdPathsGiveIdenticalRollouts) {
-  if (!Basis::simd_path_supported(SimdPath::kAvx2)) GTEST_SKIP() << "this CPU has no AVX2";
+  if (!simd_path_supported(SimdPath::kAvx2)) GTEST_SKIP() << "this CPU has no AVX2";
   for (int dofs : {1, 7, 14}) {
     DiscreteDmpParams params;
     const Eigen::MatrixXd weights = Eigen::MatrixXd::Random(params.kernels, dofs) * 100.0;

@@ -232,6 +232,35 @@ std::string message_of(F&& f) {
   return "no InputError";
 }
 
+// The AVX2 update runs the portable update's operations in the same order: weights and P agree
+// bit for bit after many samples, for update() and update_with_error(), with forgetting and floor.
+TEST(Ilwr, SimdPathsGiveIdenticalBits) {
+  if (!simd_path_supported(SimdPath::kAvx2)) GTEST_SKIP() << "this CPU has no AVX2";
+  std::mt19937_64 rng(kSeed + 5);
+  const Data data = make_data(rng);
+  IlwrParams params;
+  params.forgetting = 0.995;
+  params.p_floor = 0.05;
+  Ilwr portable(kKernels, kDofs, params);
+  Ilwr avx2(kKernels, kDofs, params);
+  portable.set_simd_path(SimdPath::kPortable);
+  avx2.set_simd_path(SimdPath::kAvx2);
+  for (int t = 0; t < kSamples; ++t) {
+    const Eigen::VectorXd psi = data.psi.row(t).transpose();
+    const Eigen::VectorXd target = data.targets.row(t).transpose();
+    if (t % 3 == 0) {
+      portable.update_with_error(psi, data.r[t], 0.1 * target);
+      avx2.update_with_error(psi, data.r[t], 0.1 * target);
+    } else {
+      portable.update(psi, data.r[t], target);
+      avx2.update(psi, data.r[t], target);
+    }
+  }
+  EXPECT_EQ(portable.weights(), avx2.weights());
+  EXPECT_EQ(portable.p(), avx2.p());
+  EXPECT_GT(portable.weights().cwiseAbs().maxCoeff(), 0.1);  // it learned something
+}
+
 TEST(Ilwr, BadInputNamesTheProblem) {
   EXPECT_EQ(message_of([] { Ilwr(0, 1); }), "Ilwr: 'kernels' must be > 0, got 0");
   EXPECT_EQ(message_of([] { Ilwr(2, -1); }), "Ilwr: 'dofs' must be > 0, got -1");

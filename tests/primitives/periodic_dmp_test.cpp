@@ -264,7 +264,7 @@ TEST(PeriodicDmp, ConstantCouplingShiftsTheCycle) {
 // The AVX2 step (basis, forcing and Euler loops) runs the portable step's operations in the same
 // order: rollouts agree bit for bit, with and without coupling terms, for several DOF counts.
 TEST(PeriodicDmp, SimdPathsGiveIdenticalRollouts) {
-  if (!Basis::simd_path_supported(SimdPath::kAvx2)) GTEST_SKIP() << "this CPU has no AVX2";
+  if (!simd_path_supported(SimdPath::kAvx2)) GTEST_SKIP() << "this CPU has no AVX2";
   for (int dofs : {1, 7, 14, 20}) {
     const Eigen::MatrixXd weights = Eigen::MatrixXd::Random(25, dofs) * 50.0;  // fixed sequence
     PeriodicDmp portable({}, weights, Eigen::VectorXd::Constant(dofs, 0.2), 2.0 * kPi);

@@ -2,6 +2,8 @@
 
 #include <Eigen/Core>
 
+#include "tandem/primitives/simd_path.hpp"
+
 namespace tandem {
 
 /// Kernel family of a basis.
@@ -37,11 +39,6 @@ struct BasisActivation {
   /// psi[(support_begin + j) % N] for j < support_size, contiguous (size N).
   Eigen::VectorXd support_psi;
 };
-
-/// Instruction set of the windowed von Mises evaluation. Both paths run the same additions and
-/// multiplications in the same order (no fused multiply-add), so they give identical bits; kAvx2
-/// does four kernels per instruction instead of two.
-enum class SimdPath { kPortable, kAvx2 };
 
 /// An immutable set of N kernels: family, centres c_i and widths h_i.
 ///
@@ -86,11 +83,11 @@ class Basis {
   /// a DMP's forcing term. Does not allocate.
   void evaluate_support(double phase, BasisActivation& out) const;
 
-  /// The path in use: kAvx2 where the CPU has it (chosen at construction), else kPortable.
+  /// Instruction set of the windowed evaluation: default_simd_path() at construction.
   SimdPath simd_path() const { return simd_path_; }
-  /// Selects a path (for comparisons and diagnostics); throws InputError if the CPU lacks it.
+  /// Selects a path (for comparisons and diagnostics; the bits are the same); throws InputError if
+  /// !simd_path_supported(path).
   void set_simd_path(SimdPath path);
-  static bool simd_path_supported(SimdPath path);
 
   /// Activation matrix T x N for T phases: raw psi, or normalized rows if `normalized`.
   Eigen::MatrixXd activation_matrix(const Eigen::Ref<const Eigen::VectorXd>& phases,

@@ -2,6 +2,8 @@
 
 #include <Eigen/Core>
 
+#include "tandem/primitives/simd_path.hpp"
+
 namespace tandem {
 
 /// Parameters of per-kernel incremental locally weighted regression (P1 eq 7-9).
@@ -61,11 +63,21 @@ class Ilwr {
   void reset();
   /// Every P_i to @p value (> 0), weights kept (e.g. to restart adaptation).
   void reset_p(double value);
+  /// Instruction set of the updates (default_simd_path(); the bits are the same either way).
+  SimdPath simd_path() const { return simd_path_; }
+  /// Throws InputError if !simd_path_supported(path).
+  void set_simd_path(SimdPath path);
 
  private:
   IlwrParams params_;
   Eigen::MatrixXd weights_;
   Eigen::VectorXd p_;
+  Eigen::VectorXd gain_;  // psi_i P_i r of the current sample, shared by the DOFs
+  SimdPath simd_path_ = default_simd_path();
+
+  template <bool kGivenError>
+  void run(const Eigen::Ref<const Eigen::VectorXd>& activations, double regressor,
+           const Eigen::Ref<const Eigen::VectorXd>& values);
 };
 
 }  // namespace tandem

@@ -122,7 +122,7 @@ class PeriodicDmp {
 /// f_d = scale * sum_i w_id normalized_i over the activation's support, with `weights_doubled`
 /// the transposed weights twice side by side (D x 2N) so that a support window never wraps; f has
 /// D entries. Shared by the DMPs; no allocation. `path` selects the instruction set (the same
-/// bits either way, see SimdPath); kAvx2 requires Basis::simd_path_supported(SimdPath::kAvx2).
+/// bits either way, see SimdPath); kAvx2 requires simd_path_supported(SimdPath::kAvx2).
 void accumulate_forcing(const Eigen::MatrixXd& weights_doubled, const BasisActivation& activation,
                         double scale, double* f, SimdPath path = SimdPath::kPortable);
 
