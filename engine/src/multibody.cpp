@@ -4,6 +4,7 @@
 #include <BulletDynamics/Featherstone/btMultiBodyConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
+#include <algorithm>
 #include <cassert>
 
 #include "bullet_shapes.hpp"
@@ -78,9 +79,7 @@ void MultiBody::set_joint_velocities(const Eigen::Ref<const Eigen::VectorXd>& qd
 
 void MultiBody::add_joint_torques(const Eigen::Ref<const Eigen::VectorXd>& tau) {
   check_size(*this, tau.size(), "add_joint_torques");
-  for (int k = 0; k < num_dofs(); ++k) {
-    body_->addJointTorque(dof_links_[static_cast<std::size_t>(k)], tau[k]);
-  }
+  tau_commanded_ += tau;
 }
 
 Eigen::Isometry3d MultiBody::com_pose(int link) const {
@@ -135,13 +134,18 @@ void MultiBody::refresh_kinematics() {
   body_->updateCollisionObjectWorldTransforms(world_to_local, local_origin);
 }
 
-void MultiBody::apply_damping() {
+void MultiBody::apply_joint_torques() {
   for (std::size_t k = 0; k < dof_links_.size(); ++k) {
-    if (dof_damping_[k] > 0.0) {
-      const int b = dof_links_[k];
-      body_->addJointTorque(b, -dof_damping_[k] * body_->getJointVel(b));
-    }
+    const Eigen::Index d = static_cast<Eigen::Index>(k);
+    double tau = tau_commanded_[d];
+    const double effort = dof_effort_[k];
+    if (effort > 0.0) tau = std::clamp(tau, -effort, effort);
+    tau_applied_[d] = tau;
+    const int b = dof_links_[k];
+    if (dof_damping_[k] > 0.0) tau -= dof_damping_[k] * body_->getJointVel(b);
+    if (tau != 0.0) body_->addJointTorque(b, tau);
   }
+  tau_commanded_.setZero();
 }
 
 }  // namespace tandem

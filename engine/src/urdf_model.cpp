@@ -414,11 +414,17 @@ UrdfModel parse_urdf(std::string_view xml, const std::filesystem::path& source) 
       }
       joint.axis_J = axis.normalized();
     }
+    if (src->limits) {  // effort and velocity limits hold for continuous joints too
+      joint.effort = src->limits->effort;
+      joint.velocity = src->limits->velocity;
+      if (!(joint.effort >= 0.0) || !(joint.velocity >= 0.0)) {
+        report.fail(xml_joint.place,
+                    "joint '" + joint.name + "': <limit> effort and velocity must be >= 0");
+      }
+    }
     if (src->limits && src->type != urdf::Joint::CONTINUOUS) {
       joint.lower = src->limits->lower;
       joint.upper = src->limits->upper;
-      joint.effort = src->limits->effort;
-      joint.velocity = src->limits->velocity;
       if (joint.lower > joint.upper) {
         std::ostringstream what;
         what << "joint '" << joint.name << "': <limit> lower " << joint.lower << " is above upper "
@@ -430,8 +436,12 @@ UrdfModel parse_urdf(std::string_view xml, const std::filesystem::path& source) 
     if (src->dynamics) {
       joint.damping = src->dynamics->damping;
       joint.friction = src->dynamics->friction;
-      if (joint.damping < 0.0) {
+      if (!(joint.damping >= 0.0)) {
         report.fail(xml_joint.place, "joint '" + joint.name + "': <dynamics> damping must be >= 0");
+      }
+      if (!(joint.friction >= 0.0)) {
+        report.fail(xml_joint.place,
+                    "joint '" + joint.name + "': <dynamics> friction must be >= 0");
       }
     }
     model.joints.push_back(std::move(joint));

@@ -3,6 +3,7 @@
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 #include <BulletSoftBody/btSoftBodyHelpers.h>
 #include <BulletSoftBody/btSoftBodyRigidBodyCollisionConfiguration.h>
@@ -268,6 +269,7 @@ MultiBodyHandle World::add_multibody(const UrdfModel& model, const Eigen::Isomet
     if (joint.type != JointType::kFixed) {
       mb->dof_links_.push_back(b);
       mb->dof_damping_.push_back(joint.damping);
+      mb->dof_effort_.push_back(joint.effort);
     }
   }
   body->finalizeMultiDof();
@@ -350,7 +352,18 @@ MultiBodyHandle World::add_multibody(const UrdfModel& model, const Eigen::Isomet
       w.addMultiBodyConstraint(limit.get());
       mb->limits_.push_back(std::move(limit));
     }
+    // Coulomb friction <dynamics friction="F">: a velocity constraint towards 0 whose impulse per
+    // step is bounded by F dt, so the joint sticks while the other torques stay below F and
+    // slides against exactly F otherwise (implicit: no chatter at zero velocity).
+    if (joint.type != JointType::kFixed && joint.friction > 0.0) {
+      auto friction =
+          std::make_unique<btMultiBodyJointMotor>(body, b, 0.0, joint.friction * params_.step_s);
+      w.addMultiBodyConstraint(friction.get());
+      mb->limits_.push_back(std::move(friction));
+    }
   }
+  mb->tau_commanded_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(mb->dof_links_.size()));
+  mb->tau_applied_ = mb->tau_commanded_;
   mb->refresh_kinematics();
   multibodies_.push_back(std::move(mb));
   return MultiBodyHandle{static_cast<int>(multibodies_.size()) - 1};
@@ -599,7 +612,7 @@ Eigen::Vector3d World::soft_node_position(SoftBodyHandle patch, int node) const 
 
 bool World::step() {
   if (diverged_) return false;
-  for (auto& mb : multibodies_) mb->apply_damping();
+  for (auto& mb : multibodies_) mb->apply_joint_torques();
   impl_->world->stepSimulation(params_.step_s, 0, params_.step_s);
   for (auto& mb : multibodies_) mb->body_->clearForcesAndTorques();
   ++steps_;

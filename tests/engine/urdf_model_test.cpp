@@ -130,6 +130,27 @@ TEST(UrdfModel, SecondParentIsRejected) {
   }
 }
 
+TEST(UrdfModel, NegativeFrictionOrEffortIsRejected) {
+  for (const char* extras :
+       {"<dynamics friction=\"-1\"/>", "<limit effort=\"-3\" velocity=\"1\"/>"}) {
+    try {
+      parse_urdf(std::string("<robot name=\"x\">\n<link name=\"a\"/>\n<link name=\"b\">"
+                             "<inertial><mass value=\"1\"/><inertia ixx=\"1\" ixy=\"0\" "
+                             "ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link>\n"
+                             "<joint name=\"j\" type=\"continuous\"><parent link=\"a\"/>"
+                             "<child link=\"b\"/><axis xyz=\"0 0 1\"/>") +
+                     extras + "</joint>\n</robot>\n",
+                 "rubbing.urdf");
+      ADD_FAILURE() << extras << " was accepted";
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("rubbing.urdf:4:"), std::string::npos) << what;
+      EXPECT_NE(what.find("joint 'j'"), std::string::npos) << what;
+      EXPECT_NE(what.find("must be >= 0"), std::string::npos) << what;
+    }
+  }
+}
+
 TEST(UrdfModel, TwoRootsAreRejected) {
   try {
     parse_urdf("<robot name=\"x\">\n<link name=\"a\"/>\n<link name=\"b\"/>\n</robot>\n",

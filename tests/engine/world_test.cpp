@@ -420,6 +420,75 @@ TEST(World, JointLimitsHoldAndDampingDissipates) {
   EXPECT_LT(previous, 0.5 * 2.0);
 }
 
+// The compound pendulum of pendulum.urdf (1 kg at 0.5 m, I_pivot = 0.254 kg m^2) with the given
+// <dynamics> and <limit> elements on its continuous joint.
+UrdfModel pendulum_with(const std::string& joint_extras) {
+  return parse_urdf(
+      "<robot name=\"p\">\n<link name=\"world\"/>\n<link name=\"bob\">\n"
+      "<inertial><origin xyz=\"0 0 -0.5\"/><mass value=\"1\"/>"
+      "<inertia ixx=\"0.004\" ixy=\"0\" ixz=\"0\" iyy=\"0.004\" iyz=\"0\" izz=\"0.004\"/>"
+      "</inertial>\n<collision><origin xyz=\"0 0 -0.5\"/><geometry><sphere radius=\"0.05\"/>"
+      "</geometry></collision>\n</link>\n<joint name=\"pivot\" type=\"continuous\">"
+      "<parent link=\"world\"/><child link=\"bob\"/><origin xyz=\"0 0 2\"/>"
+      "<axis xyz=\"0 1 0\"/>" +
+          joint_extras + "</joint>\n</robot>\n",
+      "pendulum.urdf");
+}
+
+// Joint velocity after `steps` steps from rest with the arm horizontal (gravity torque m g l =
+// 4.905 N m about the pivot).
+double horizontal_release(const UrdfModel& model, int steps, double* q_end = nullptr) {
+  World world;
+  const MultiBodyHandle h = world.add_multibody(model, Eigen::Isometry3d::Identity(), true);
+  MultiBody& pendulum = world.multibody(h);
+  pendulum.set_joint_positions(Eigen::VectorXd::Constant(1, std::numbers::pi / 2.0));
+  for (int i = 0; i < steps; ++i) EXPECT_TRUE(world.step());
+  if (q_end != nullptr) *q_end = pendulum.joint_positions()[0];
+  return pendulum.joint_velocities()[0];
+}
+
+TEST(World, CoulombJointFrictionSticksBelowAndSlidesAgainstItAbove) {
+  constexpr double kInertia = 0.004 + 1.0 * 0.5 * 0.5;
+  constexpr double kGravityTorque = 1.0 * kG * 0.5;
+  // 6 N m of friction holds the 4.905 N m of gravity: the arm does not move at all.
+  double q = 0.0;
+  EXPECT_EQ(horizontal_release(pendulum_with("<dynamics friction=\"6\"/>"), 500, &q), 0.0);
+  EXPECT_NEAR(q, std::numbers::pi / 2.0, 1e-12);
+  // 3 N m slows the fall by 3 N m: over 10 steps the velocity difference to the frictionless
+  // pendulum is 3 / I * t = 0.118 rad/s. The two arms leave the horizontal by up to 1e-3 rad,
+  // where gravity's torque is down by dq^2 / 2 < 1e-6 relative: 1e-7 rad/s covers that.
+  const int steps = 10;
+  const double t = steps * 1e-3;
+  const double free = horizontal_release(pendulum_with(""), steps);
+  const double rubbing = horizontal_release(pendulum_with("<dynamics friction=\"3\"/>"), steps);
+  EXPECT_NEAR(std::abs(free), kGravityTorque / kInertia * t, 1e-6);
+  EXPECT_NEAR(std::abs(free) - std::abs(rubbing), 3.0 / kInertia * t, 1e-7);
+}
+
+TEST(World, EffortLimitSaturatesTheCommandedTorque) {
+  // Hanging at rest, so that only the commanded torque acts; a continuous joint with an effort.
+  World world;
+  const MultiBodyHandle h = world.add_multibody(
+      pendulum_with("<limit effort=\"2\" velocity=\"5\"/>"), Eigen::Isometry3d::Identity(), true);
+  MultiBody& pendulum = world.multibody(h);
+  EXPECT_EQ(pendulum.model().joints[0].effort, 2.0);
+  pendulum.add_joint_torques(Eigen::VectorXd::Constant(1, 7.0));
+  pendulum.add_joint_torques(Eigen::VectorXd::Constant(1, 3.0));  // 10 N m commanded in all
+  ASSERT_TRUE(world.step());
+  EXPECT_EQ(pendulum.applied_joint_torques()[0], 2.0);
+  const double qd = pendulum.joint_velocities()[0];
+  EXPECT_NEAR(qd, 2.0 / 0.254 * 1e-3, 1e-12);  // qdd = 2 N m / I for one step
+  pendulum.add_joint_torques(Eigen::VectorXd::Constant(1, -10.0));
+  ASSERT_TRUE(world.step());
+  EXPECT_EQ(pendulum.applied_joint_torques()[0], -2.0);
+  // Commands below the limit pass unchanged and are cleared after their step.
+  pendulum.add_joint_torques(Eigen::VectorXd::Constant(1, 0.5));
+  ASSERT_TRUE(world.step());
+  EXPECT_EQ(pendulum.applied_joint_torques()[0], 0.5);
+  ASSERT_TRUE(world.step());
+  EXPECT_EQ(pendulum.applied_joint_torques()[0], 0.0);
+}
+
 TEST(World, BadInputIsRejected) {
   EXPECT_THROW(World(WorldParams{.step_s = 0.0}), InputError);
   World world;

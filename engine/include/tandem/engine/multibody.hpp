@@ -52,8 +52,12 @@ class MultiBody {
   /// Sets q (and refreshes link poses); throws InputError on a size mismatch.
   void set_joint_positions(const Eigen::Ref<const Eigen::VectorXd>& q);
   void set_joint_velocities(const Eigen::Ref<const Eigen::VectorXd>& qd);
-  /// Adds generalized forces [N m | N] for the next step only (they are cleared after it).
+  /// Adds generalized forces [N m | N] for the next step only (they are cleared after it). The
+  /// sum commanded for a step is saturated at the joint's URDF effort limit (where one is given)
+  /// when the step runs; joint damping and friction act in addition to it.
   void add_joint_torques(const Eigen::Ref<const Eigen::VectorXd>& tau);
+  /// The commanded torques of the last step after saturation, size num_dofs().
+  const Eigen::VectorXd& applied_joint_torques() const { return tau_applied_; }
 
   /// X_WL: pose of link `link`'s URDF frame in W.
   Eigen::Isometry3d link_pose(int link) const;
@@ -82,7 +86,7 @@ class MultiBody {
   friend class World;
   MultiBody() = default;
   void refresh_kinematics();
-  void apply_damping();
+  void apply_joint_torques();  // saturated commands and damping, before each step
 
   std::string name_;
   UrdfModel model_;
@@ -90,8 +94,11 @@ class MultiBody {
   std::vector<Eigen::Isometry3d> X_CL_;
   std::vector<int> dof_links_;  // Bullet link index of each dof
   std::vector<double> dof_damping_;
+  std::vector<double> dof_effort_;  // 0: no limit
+  Eigen::VectorXd tau_commanded_;   // summed add_joint_torques() of the coming step
+  Eigen::VectorXd tau_applied_;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders_;
-  std::vector<std::unique_ptr<btMultiBodyConstraint>> limits_;
+  std::vector<std::unique_ptr<btMultiBodyConstraint>> limits_;  // joint limits and friction
 };
 
 }  // namespace tandem

@@ -57,7 +57,7 @@ struct UrdfJoint {
   double effort = 0.0;                                ///< [N m] or [N], 0 if not given
   double velocity = 0.0;                              ///< [rad/s] or [m/s], 0 if not given
   double damping = 0.0;                               ///< viscous, [N m s/rad] or [N s/m]
-  double friction = 0.0;                              ///< as given in the file; not simulated
+  double friction = 0.0;                              ///< Coulomb, [N m] or [N]
 };
 
 /// A validated robot description read from a URDF file.
