@@ -166,17 +166,8 @@ void DiscreteDmp::step_impl(DiscreteDmpState& state, double dt_s, DiscreteDmpWor
 
   if (params_.integrator == DmpIntegrator::kSemiImplicitEuler) {
     const double h = dt_s * inv_tau;
-    if (basis_.simd_path() == SimdPath::kAvx2) {
-      detail::dispatch_dofs(dofs, [&]<int kDofs>() {
-        detail::euler_loop_avx2<kDofs>(dofs, h, az, bz, g, f0, coupling_velocity,
-                                       coupling_acceleration, y, z);
-      });
-    } else {
-      detail::dispatch_dofs(dofs, [&]<int kDofs>() {
-        detail::euler_loop<kDofs>(dofs, h, az, bz, g, f0, coupling_velocity, coupling_acceleration,
-                                  y, z);
-      });
-    }
+    detail::euler_step(basis_.simd_path(), dofs, h, az, bz, g, f0, coupling_velocity,
+                       coupling_acceleration, y, z);
     state.x *= std::exp(-params_.alpha_x * h);
   } else {
     const double decay_half = std::exp(-0.5 * params_.alpha_x * dt_s * inv_tau);

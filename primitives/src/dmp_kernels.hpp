@@ -119,4 +119,18 @@ void dispatch_dofs(Eigen::Index dofs, Body&& body) {
   }
 }
 
+// Semi-implicit Euler step of a DMP on the given path (dispatches on the DOF count).
+inline void euler_step(SimdPath path, Eigen::Index dofs, double h, double alpha_z, double beta_z,
+                       const double* g, const double* f, const double* c, const double* a,
+                       double* y, double* z) {
+  if (path == SimdPath::kAvx2) {
+    dispatch_dofs(dofs, [&]<int kDofs>() {
+      euler_loop_avx2<kDofs>(dofs, h, alpha_z, beta_z, g, f, c, a, y, z);
+    });
+  } else {
+    dispatch_dofs(
+        dofs, [&]<int kDofs>() { euler_loop<kDofs>(dofs, h, alpha_z, beta_z, g, f, c, a, y, z); });
+  }
+}
+
 }  // namespace tandem::detail

@@ -198,17 +198,8 @@ void PeriodicDmp::step_impl(PeriodicDmpState& state, double dt_s, PeriodicDmpWor
 
   if (params_.integrator == DmpIntegrator::kSemiImplicitEuler) {
     const double h = dt_s * omega;
-    if (basis_.simd_path() == SimdPath::kAvx2) {
-      detail::dispatch_dofs(dofs, [&]<int kDofs>() {
-        detail::euler_loop_avx2<kDofs>(dofs, h, az, bz, g, f0, coupling_velocity,
-                                       coupling_acceleration, y, z);
-      });
-    } else {
-      detail::dispatch_dofs(dofs, [&]<int kDofs>() {
-        detail::euler_loop<kDofs>(dofs, h, az, bz, g, f0, coupling_velocity, coupling_acceleration,
-                                  y, z);
-      });
-    }
+    detail::euler_step(basis_.simd_path(), dofs, h, az, bz, g, f0, coupling_velocity,
+                       coupling_acceleration, y, z);
   } else {
     basis_.evaluate_support(wrap_phase(state.phase_rad + 0.5 * omega * dt_s), ws.activation_mid);
     basis_.evaluate_support(wrap_phase(state.phase_rad + omega * dt_s), ws.activation_end);
