@@ -173,6 +173,52 @@ WindowKernel select_window_kernel(int padded, bool clamp) {
   }
 }
 
+// Every kernel (no window): Gaussian psi_i = exp(-h_i (x - c_i)^2) or von Mises psi_i =
+// exp(h_i (c cos c_i + s sin c_i - 1)), returned with their sum (four partial sums in a fixed
+// order). Arguments are unbounded here (any phase), so exp keeps its clamp.
+template <bool kGaussian>
+[[gnu::always_inline]] inline double dense_values(Eigen::Index n, double phase, double c, double s,
+                                                  const double* __restrict centres,
+                                                  const double* __restrict widths,
+                                                  const double* __restrict cos_c,
+                                                  const double* __restrict sin_c,
+                                                  double* __restrict psi) {
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double argument;
+    if constexpr (kGaussian) {
+      const double d = phase - centres[i];
+      argument = -widths[i] * (d * d);
+    } else {
+      argument = widths[i] * (c * cos_c[i] + s * sin_c[i] - 1.0);
+    }
+    psi[i] = exp_kernel(argument);
+  }
+  double partial[4] = {0.0, 0.0, 0.0, 0.0};
+  Eigen::Index i = 0;
+  for (; i + 4 <= n; i += 4) {
+    for (int k = 0; k < 4; ++k) partial[k] += psi[i + k];
+  }
+  for (int k = 0; i < n; ++i, ++k) partial[k] += psi[i];
+  return (partial[0] + partial[1]) + (partial[2] + partial[3]);
+}
+
+using DenseKernel = double (*)(Eigen::Index n, double phase, double c, double s,
+                               const double* centres, const double* widths, const double* cos_c,
+                               const double* sin_c, double* psi);
+
+template <bool kGaussian>
+double dense_portable(Eigen::Index n, double phase, double c, double s, const double* centres,
+                      const double* widths, const double* cos_c, const double* sin_c, double* psi) {
+  return dense_values<kGaussian>(n, phase, c, s, centres, widths, cos_c, sin_c, psi);
+}
+
+template <bool kGaussian>
+TANDEM_TARGET_AVX2 double dense_avx2(Eigen::Index n, double phase, double c, double s,
+                                     const double* centres, const double* widths,
+                                     const double* cos_c, const double* sin_c, double* psi) {
+  return dense_values<kGaussian>(n, phase, c, s, centres, widths, cos_c, sin_c, psi);
+}
+
 void check_count_and_overlap(const char* where, int kernels, double overlap) {
   if (kernels < 2) {
     throw InputError(std::string(where) + ": kernels must be >= 2, got " + std::to_string(kernels));
@@ -266,6 +312,12 @@ void Basis::set_simd_path(SimdPath path) {
                      simd_path_name(path) + "'");
   }
   simd_path_ = path;
+  const bool gaussian = kernel_ == Kernel::kGaussian;
+  if (path == SimdPath::kAvx2) {
+    dense_kernel_ = gaussian ? &dense_avx2<true> : &dense_avx2<false>;
+  } else {
+    dense_kernel_ = gaussian ? &dense_portable<true> : &dense_portable<false>;
+  }
   if (window_half_ < 0) return;
   const int padded = (2 * window_half_ + 2) & ~1;
   const bool clamp = !(widths_[0] <= kNoClampWidth);
@@ -365,24 +417,26 @@ void Basis::evaluate_impl(double phase, BasisActivation& out, bool dense) const 
     out.sum = sum;
     out.support_begin = first;
     out.support_size = width;
-    return;
   } else {
+    double c = 0.0;
+    double s = 0.0;
     if (kernel_ == Kernel::kVonMises) {
-      const double c = std::cos(phase);
-      const double s = std::sin(phase);
-      out.psi.array() = widths_.array() * (c * cos_centres_ + s * sin_centres_ - 1.0);
-    } else {
-      out.psi.array() = -widths_.array() * (phase - centres_.array()).square();
+      c = std::cos(phase);
+      s = std::sin(phase);
     }
-    for (Eigen::Index i = 0; i < n; ++i) psi[i] = exp_kernel(psi[i]);
-    out.sum = out.psi.sum();
+    // Straight into the support (all kernels); the dense arrays are copies of it.
+    double* values = out.support_psi.data();
+    out.sum = dense_kernel_(n, phase, c, s, centres_.data(), widths_.data(), cos_centres_.data(),
+                            sin_centres_.data(), values);
     out.support_begin = 0;
     out.support_size = n;
+    const double inv = out.sum > 0.0 ? 1.0 / out.sum : 0.0;
+    out.support_normalized = out.support_psi * inv;
+    if (dense) {
+      out.psi = out.support_psi;
+      out.normalized = out.support_normalized;
+    }
   }
-  const double inv = out.sum > 0.0 ? 1.0 / out.sum : 0.0;
-  out.normalized.array() = out.psi.array() * inv;
-  out.support_normalized = out.normalized;
-  out.support_psi = out.psi;
 }
 
 Eigen::MatrixXd Basis::activation_matrix(const Eigen::Ref<const Eigen::VectorXd>& phases,

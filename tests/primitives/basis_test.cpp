@@ -134,6 +134,23 @@ TEST(Basis, SimdPathsGiveIdenticalBits) {
       }
     }
   }
+  // Gaussian kernels of the discrete phase: every kernel is evaluated.
+  for (int kernels : {5, 25, 50}) {
+    Basis portable = Basis::gaussian(kernels, 4.0, 0.5);
+    Basis avx2 = portable;
+    portable.set_simd_path(SimdPath::kPortable);
+    avx2.set_simd_path(SimdPath::kAvx2);
+    BasisActivation a(kernels);
+    BasisActivation b(kernels);
+    for (int i = 0; i <= 1000; ++i) {
+      const double x = 1.2 * i / 1000.0;
+      portable.evaluate(x, a);
+      avx2.evaluate(x, b);
+      ASSERT_EQ(a.sum, b.sum) << kernels << " " << x;
+      ASSERT_EQ(a.psi, b.psi) << kernels << " " << x;
+      ASSERT_EQ(a.normalized, b.normalized) << kernels << " " << x;
+    }
+  }
 }
 
 TEST(Basis, BadInputNamesWhatAndWhere) {

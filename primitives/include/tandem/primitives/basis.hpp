@@ -112,6 +112,10 @@ class Basis {
   // Values and sum of the window for the chosen path (see basis.cpp).
   double (*window_kernel_)(int padded, int width, double h, double c, double s, const double* cos_o,
                            const double* sin_o, double* psi) = nullptr;
+  // Values and sum of every kernel, for the chosen path and kernel family.
+  double (*dense_kernel_)(Eigen::Index n, double phase, double c, double s, const double* centres,
+                          const double* widths, const double* cos_c, const double* sin_c,
+                          double* psi) = nullptr;
 };
 
 /// exp(x) for |x| <= 708 (clamped beyond; NaN stays NaN), within a few ulp of std::exp; written
