@@ -74,6 +74,24 @@ class Fail {
   std::string file_;
 };
 
+// The three coordinates after the keyword of an OBJ 'v' or an ASCII STL 'vertex' line.
+Eigen::Vector3d parse_vertex(const std::vector<std::string>& tokens, std::size_t number,
+                             double limit, const Fail& fail) {
+  if (tokens.size() < 4) {
+    fail.at_line(number, "vertex needs 3 coordinates, got " + std::to_string(tokens.size() - 1));
+  }
+  Eigen::Vector3d v;
+  for (int k = 0; k < 3; ++k) {
+    const std::string& token = tokens[static_cast<std::size_t>(k) + 1];
+    if (!parse_double(token, v[k])) {
+      fail.at_line(number, "vertex coordinate '" + token + "' is not a number");
+    }
+    const std::string problem = coordinate_problem(v[k], limit);
+    if (!problem.empty()) fail.at_line(number, "vertex has a " + problem);
+  }
+  return v;
+}
+
 double coordinate_limit(const Eigen::Vector3d& scale, const MeshCheckParams& check) {
   const double s = scale.cwiseAbs().maxCoeff();
   return s > 0.0 ? check.max_abs_coordinate_m / s : check.max_abs_coordinate_m;
@@ -98,20 +116,7 @@ void precheck_obj(const std::string& text, const Fail& fail, const Eigen::Vector
     const std::vector<std::string> tokens = split(line);
     if (tokens.empty()) continue;
     if (tokens[0] == "v") {
-      if (tokens.size() < 4) {
-        fail.at_line(number,
-                     "vertex needs 3 coordinates, got " + std::to_string(tokens.size() - 1));
-      }
-      Eigen::Vector3d v;
-      for (int k = 0; k < 3; ++k) {
-        const std::string& token = tokens[static_cast<std::size_t>(k) + 1];
-        if (!parse_double(token, v[k])) {
-          fail.at_line(number, "vertex coordinate '" + token + "' is not a number");
-        }
-        const std::string problem = coordinate_problem(v[k], limit);
-        if (!problem.empty()) fail.at_line(number, "vertex has a " + problem);
-      }
-      vertices.push_back(v);
+      vertices.push_back(parse_vertex(tokens, number, limit, fail));
     } else if (tokens[0] == "f") {
       if (tokens.size() < 4) {
         fail.at_line(number,
@@ -225,20 +230,7 @@ void precheck_ascii_stl(const std::string& text, const Fail& fail, const Eigen::
       loop.clear();
     } else if (key == "vertex") {
       if (!in_facet) fail.at_line(number, "'vertex' outside a facet");
-      if (tokens.size() < 4) {
-        fail.at_line(number,
-                     "vertex needs 3 coordinates, got " + std::to_string(tokens.size() - 1));
-      }
-      Eigen::Vector3d v;
-      for (int k = 0; k < 3; ++k) {
-        const std::string& token = tokens[static_cast<std::size_t>(k) + 1];
-        if (!parse_double(token, v[k])) {
-          fail.at_line(number, "vertex coordinate '" + token + "' is not a number");
-        }
-        const std::string problem = coordinate_problem(v[k], limit);
-        if (!problem.empty()) fail.at_line(number, "vertex has a " + problem);
-      }
-      loop.push_back(v);
+      loop.push_back(parse_vertex(tokens, number, limit, fail));
     } else if (key == "endfacet") {
       if (!in_facet) fail.at_line(number, "'endfacet' without 'facet'");
       if (loop.size() != 3) {

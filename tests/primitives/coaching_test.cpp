@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "input_error_message.hpp"
 #include "malloc_counter.hpp"
 #include "tandem/primitives/dmp_fit.hpp"
 #include "tandem/primitives/force_adaptation.hpp"
@@ -18,14 +19,7 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-std::string message_of(const auto& body) {
-  try {
-    body();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no InputError";
-}
+using test::message_of;
 
 TEST(ForceCoaching, DeadZonesAndDirectionsDecoupleTheTutorsForce) {
   ForceCoachingParams params;

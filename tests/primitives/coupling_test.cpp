@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "input_error_message.hpp"
 #include "malloc_counter.hpp"
 #include "tandem/primitives/input_error.hpp"
 #include "tandem/primitives/periodic_dmp.hpp"
@@ -14,14 +15,7 @@
 namespace tandem {
 namespace {
 
-std::string message_of(const auto& body) {
-  try {
-    body();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no InputError";
-}
+using test::message_of;
 
 TEST(VirtualSpring, ObjectAndPeerForcesFollowEquations9And10) {
   VirtualSpringParams spring;

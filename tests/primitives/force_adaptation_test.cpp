@@ -7,6 +7,7 @@
 #include <numbers>
 #include <string>
 
+#include "input_error_message.hpp"
 #include "malloc_counter.hpp"
 #include "tandem/primitives/dmp_fit.hpp"
 #include "tandem/primitives/input_error.hpp"
@@ -19,14 +20,7 @@ constexpr double kOmega = kPi;  // 2 s wiping period
 constexpr double kDt = 0.001;
 constexpr int kTicks = 2000;  // one period
 
-std::string message_of(const auto& body) {
-  try {
-    body();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no InputError";
-}
+using test::message_of;
 
 // Wiping DMP with two DOFs: x = 0.1 sin(phi) (m), z = 0 (m, up).
 PeriodicDmpFit wiping_dmp() {

@@ -7,20 +7,14 @@
 #include <numbers>
 #include <string>
 
+#include "input_error_message.hpp"
 #include "malloc_counter.hpp"
 #include "tandem/primitives/input_error.hpp"
 
 namespace tandem {
 namespace {
 
-std::string message_of(const auto& body) {
-  try {
-    body();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no InputError";
-}
+using test::message_of;
 
 double disturbance(double s) { return 0.02 * std::sin(std::numbers::pi * s) + 0.01 * s; }
 

@@ -342,8 +342,9 @@ TEST(PeriodicDmp, StepDoesNotAllocate) {
 
 TEST(PeriodicDmp, MallocCounterSeesAllocations) {
   // The harness of StepDoesNotAllocate must be able to fail.
-  if (!TANDEM_MALLOC_COUNTER_ENABLED)
+  if (!test::kMallocCounterEnabled) {
     GTEST_SKIP() << "malloc is not countable under AddressSanitizer";
+  }
   const long mallocs = test::count_mallocs([] {
     std::vector<double> v(100, 1.0);
     volatile double sink = v[99];

@@ -3,64 +3,32 @@
 // malloc counter catches allocations inside the library's own compiled code as well.
 #undef NDEBUG
 #define EIGEN_RUNTIME_NO_MALLOC
-#include <dlfcn.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
-#include <atomic>
 #include <cstdlib>
 #include <filesystem>
 
+#include "malloc_counter.hpp"
 #include "tandem/robots/cartesian_impedance.hpp"
 #include "tandem/robots/gravity.hpp"
 #include "tandem/robots/ik.hpp"
 #include "tandem/robots/kinematics.hpp"
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-#if defined(__SANITIZE_ADDRESS__)
-#define TANDEM_COUNT_MALLOC 0  // the sanitizer owns malloc: only Eigen's own check runs
-#else
-#define TANDEM_COUNT_MALLOC 1
-extern "C" void* __libc_malloc(std::size_t size);  // glibc
-
-extern "C" void* malloc(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) {
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-  }
-  return __libc_malloc(size);
-}
-#endif
 
 namespace tandem {
 namespace {
 
 const std::filesystem::path kSource = TANDEM_SOURCE_DIR;
 
-class NoAllocation {
- public:
-  NoAllocation() {
-    g_allocations = 0;
-    Eigen::internal::set_is_malloc_allowed(false);
-    g_counting = true;
-  }
-  ~NoAllocation() {
-    g_counting = false;
-    Eigen::internal::set_is_malloc_allowed(true);
-  }
-};
-
 TEST(NoAllocation, CounterSeesAllocations) {
-  if (!TANDEM_COUNT_MALLOC) GTEST_SKIP() << "malloc is not countable under AddressSanitizer";
-  {
-    NoAllocation guard;
+  if (!test::kMallocCounterEnabled) {
+    GTEST_SKIP() << "malloc is not countable under AddressSanitizer";
+  }
+  const long mallocs = test::count_mallocs([] {
     void* p = std::malloc(64);
     std::free(p);
-  }
-  EXPECT_EQ(g_allocations.load(), 1);  // the counter works, so the zeros below mean something
+  });
+  EXPECT_EQ(mallocs, 1);  // the counter works, so the zeros below mean something
 }
 
 TEST(NoAllocation, KinematicsGravityImpedance) {
@@ -79,8 +47,7 @@ TEST(NoAllocation, KinematicsGravityImpedance) {
   CartesianTarget target;
   target.X_WT.translation() = Eigen::Vector3d(0.4, -0.3, 0.9);
   const CartesianImpedanceParams params;
-  {
-    NoAllocation guard;
+  const long mallocs = test::count_mallocs([&] {
     forward_kinematics(model, data, q);
     forward_kinematics(model, data, q, chain);
     chain_jacobian(model, data, chain, J);
@@ -88,8 +55,8 @@ TEST(NoAllocation, KinematicsGravityImpedance) {
     gravity_torques(model, data, params.gravity_W_m_per_s2, tau);
     cartesian_impedance_torques(model, data, chain, q, qdot, target, params, tau);
     weighted_damped_pseudo_inverse(J, weights, 0.01, e, dq);
-  }
-  EXPECT_EQ(g_allocations.load(), 0);
+  });
+  EXPECT_EQ(mallocs, 0);
   EXPECT_TRUE(tau.allFinite());
   EXPECT_TRUE(dq.allFinite());
 }

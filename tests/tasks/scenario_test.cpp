@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "input_error_message.hpp"
 #include "tandem/primitives/input_error.hpp"
 
 namespace tandem {
@@ -21,14 +22,7 @@ TaskDescription demo_task() {
   return task;
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "<no error>";
-}
+std::string error_of(const std::function<void()>& f) { return test::message_of(f); }
 
 TEST(Scenario, DefaultsWhenNothingIsOverridden) {
   const ParamSet params = resolve_params(demo_task(), {});
