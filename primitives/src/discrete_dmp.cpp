@@ -137,9 +137,8 @@ void DiscreteDmp::step(DiscreteDmpState& state, double dt_s, DiscreteDmpWorkspac
 void DiscreteDmp::step(DiscreteDmpState& state, double dt_s, DiscreteDmpWorkspace& ws,
                        const Eigen::Ref<const Eigen::VectorXd>& coupling_velocity,
                        const Eigen::Ref<const Eigen::VectorXd>& coupling_acceleration) const {
-  assert(coupling_velocity.size() == goal_.size() && coupling_acceleration.size() == goal_.size());
   basis_.evaluate(state.x, ws.activation);
-  step_impl(state, dt_s, ws, ws.activation, coupling_velocity.data(), coupling_acceleration.data());
+  step(state, dt_s, ws, ws.activation, coupling_velocity, coupling_acceleration);
 }
 
 void DiscreteDmp::step(DiscreteDmpState& state, double dt_s, DiscreteDmpWorkspace& ws,

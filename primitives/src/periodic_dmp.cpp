@@ -169,9 +169,8 @@ void PeriodicDmp::step(PeriodicDmpState& state, double dt_s, PeriodicDmpWorkspac
 void PeriodicDmp::step(PeriodicDmpState& state, double dt_s, PeriodicDmpWorkspace& ws,
                        const Eigen::Ref<const Eigen::VectorXd>& coupling_velocity,
                        const Eigen::Ref<const Eigen::VectorXd>& coupling_acceleration) const {
-  assert(coupling_velocity.size() == goal_.size() && coupling_acceleration.size() == goal_.size());
   basis_.evaluate_support(state.phase_rad, ws.activation);
-  step_impl(state, dt_s, ws, ws.activation, coupling_velocity.data(), coupling_acceleration.data());
+  step(state, dt_s, ws, ws.activation, coupling_velocity, coupling_acceleration);
 }
 
 void PeriodicDmp::step(PeriodicDmpState& state, double dt_s, PeriodicDmpWorkspace& ws,
