@@ -8,6 +8,7 @@
 #include <random>
 #include <string>
 
+#include "input_error_message.hpp"
 #include "tandem/primitives/input_error.hpp"
 
 namespace tandem {
@@ -157,15 +158,7 @@ TEST(AdaptiveFourierOscillator, ZeroErrorKeepsFrequencyAndAdvancesPhase) {
   EXPECT_EQ(afo.phase_rad(), 1.0);
 }
 
-template <typename F>
-std::string message_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no InputError";
-}
+using test::message_of;
 
 TEST(AdaptiveFourierOscillator, BadInputNamesTheProblem) {
   AdaptiveFourierOscillatorParams params;

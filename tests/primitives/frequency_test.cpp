@@ -8,6 +8,7 @@
 #include <random>
 #include <string>
 
+#include "input_error_message.hpp"
 #include "tandem/primitives/input_error.hpp"
 
 namespace tandem {
@@ -109,15 +110,7 @@ TEST(Extraction, IndependentOfUnits) {
   EXPECT_EQ(a.period_end, b.period_end);
 }
 
-template <typename F>
-std::string message_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no InputError";
-}
+using test::message_of;
 
 TEST(Extraction, BadInputNamesTheProblem) {
   const Eigen::VectorXd y = demonstration(1.0, 10.0, 3);

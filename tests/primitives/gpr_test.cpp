@@ -7,6 +7,7 @@
 #include <random>
 #include <string>
 
+#include "input_error_message.hpp"
 #include "tandem/primitives/input_error.hpp"
 
 namespace tandem {
@@ -175,15 +176,7 @@ TEST(Gpr, GeneralizesDmpParameterLibrary) {
   }
 }
 
-template <typename F>
-std::string message_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no InputError";
-}
+using test::message_of;
 
 TEST(Gpr, BadInputNamesTheProblem) {
   const Eigen::MatrixXd x = Eigen::MatrixXd::Random(4, 2);

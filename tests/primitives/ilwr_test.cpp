@@ -7,6 +7,7 @@
 #include <random>
 #include <string>
 
+#include "input_error_message.hpp"
 #include "tandem/primitives/basis.hpp"
 #include "tandem/primitives/input_error.hpp"
 
@@ -222,15 +223,7 @@ TEST(Ilwr, ResetRestoresInitialState) {
   EXPECT_EQ(ilwr.p(), Eigen::VectorXd::Ones(3));
 }
 
-template <typename F>
-std::string message_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no InputError";
-}
+using test::message_of;
 
 // The AVX2 update runs the portable update's operations in the same order: weights and P agree
 // bit for bit after many samples, for update() and update_with_error(), with forgetting and floor.

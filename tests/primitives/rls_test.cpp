@@ -9,6 +9,7 @@
 #include <random>
 #include <string>
 
+#include "input_error_message.hpp"
 #include "tandem/primitives/basis.hpp"
 #include "tandem/primitives/input_error.hpp"
 
@@ -163,15 +164,7 @@ TEST(Rls, PredictIsWeightsTimesFeatures) {
   EXPECT_LT((out - rls.weights().transpose() * a).norm(), 1e-14);
 }
 
-template <typename F>
-std::string message_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no InputError";
-}
+using test::message_of;
 
 // The blocked triangle update and the zero-feature skipping against the textbook recursion
 // k = P a / (lambda + a^T P a), W += k (t - W^T a)^T, P = (P - k a^T P) / lambda on dense

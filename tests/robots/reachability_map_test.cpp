@@ -5,9 +5,9 @@
 
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <numbers>
 
+#include "input_error_message.hpp"
 #include "tandem/primitives/input_error.hpp"
 #include "tandem/robots/ik.hpp"
 #include "tandem/robots/kinematics.hpp"
@@ -25,14 +25,7 @@ std::filesystem::path temp_path(const std::string& name) {
   return dir / name;
 }
 
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "<no InputError>";
-}
+using test::message_of;
 
 std::string read_bytes(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);

@@ -6,9 +6,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <numbers>
 
+#include "input_error_message.hpp"
 #include "tandem/primitives/input_error.hpp"
 
 namespace tandem {
@@ -29,14 +29,7 @@ std::filesystem::path write_temp(const std::string& name, const std::string& tex
   return path;
 }
 
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "<no InputError>";
-}
+using test::message_of;
 
 TEST(RobotModel, Armar3RoundTripLinksMassesLimits) {
   const RobotModel model = load_robot_model(kArmar);

@@ -22,7 +22,7 @@ TaskDescription demo_task() {
   return task;
 }
 
-std::string error_of(const std::function<void()>& f) { return test::message_of(f); }
+using test::message_of;
 
 TEST(Scenario, DefaultsWhenNothingIsOverridden) {
   const ParamSet params = resolve_params(demo_task(), {});
@@ -63,54 +63,55 @@ TEST(Scenario, SetOverridesParseByTypeAndLaterOnesWin) {
 
 TEST(Scenario, OutOfRangeInTomlNamesFileLineColumnParameterRangeAndValue) {
   const Scenario scenario = parse_scenario("# demo\n[rc]\n  epsilon = 1.7\n", "demo.toml");
-  EXPECT_EQ(error_of([&] { resolve_params(demo_task(), scenario.overrides); }),
+  EXPECT_EQ(message_of([&] { resolve_params(demo_task(), scenario.overrides); }),
             "demo.toml:3:13: 'rc.epsilon' must be in (0, 1], got 1.7");
 }
 
 TEST(Scenario, UnknownParameterInTomlPointsAtTheKeyAndSuggests) {
   const Scenario scenario = parse_scenario("[rc]\nepsilom = 0.9\n", "demo.toml");
-  EXPECT_EQ(error_of([&] { resolve_params(demo_task(), scenario.overrides); }),
+  EXPECT_EQ(message_of([&] { resolve_params(demo_task(), scenario.overrides); }),
             "demo.toml:2:1: unknown parameter 'rc.epsilom' for task 'demo' (did you mean "
             "'rc.epsilon'?)");
 }
 
 TEST(Scenario, WrongTypeInToml) {
   const Scenario text = parse_scenario("fb.k = \"fast\"\n", "demo.toml");
-  EXPECT_EQ(error_of([&] { resolve_params(demo_task(), text.overrides); }),
+  EXPECT_EQ(message_of([&] { resolve_params(demo_task(), text.overrides); }),
             "demo.toml:1:8: 'fb.k' expects a number, got \"fast\"");
   const Scenario real_for_int = parse_scenario("dmp.kernels = 2.5\n", "demo.toml");
-  EXPECT_EQ(error_of([&] { resolve_params(demo_task(), real_for_int.overrides); }),
+  EXPECT_EQ(message_of([&] { resolve_params(demo_task(), real_for_int.overrides); }),
             "demo.toml:1:15: 'dmp.kernels' expects an integer, got 2.5");
   const Scenario choice = parse_scenario("object.waveform = \"square\"\n", "demo.toml");
-  EXPECT_EQ(error_of([&] { resolve_params(demo_task(), choice.overrides); }),
+  EXPECT_EQ(message_of([&] { resolve_params(demo_task(), choice.overrides); }),
             "demo.toml:1:19: 'object.waveform' must be one of 'sine' or 'complex', got 'square'");
-  EXPECT_EQ(error_of([] { parse_scenario("fb.k = [1, 2]\n", "demo.toml"); }),
+  EXPECT_EQ(message_of([] { parse_scenario("fb.k = [1, 2]\n", "demo.toml"); }),
             "demo.toml:1:8: 'fb.k' expects a number, integer, boolean or string, got an array");
 }
 
 TEST(Scenario, TomlSyntaxErrorNamesTheLocation) {
-  const std::string message = error_of([] { parse_scenario("[rc]\nepsilon = = 1\n", "bad.toml"); });
+  const std::string message =
+      message_of([] { parse_scenario("[rc]\nepsilon = = 1\n", "bad.toml"); });
   EXPECT_EQ(message.rfind("bad.toml:2:", 0), 0U) << message;
   EXPECT_NE(message.find("TOML syntax error"), std::string::npos) << message;
 }
 
 TEST(Scenario, SetErrorsNameTheArgument) {
-  EXPECT_EQ(error_of([] { resolve_params(demo_task(), {parse_set_argument("fb.k=abc")}); }),
+  EXPECT_EQ(message_of([] { resolve_params(demo_task(), {parse_set_argument("fb.k=abc")}); }),
             "--set fb.k=abc: 'fb.k' expects a number, got 'abc'");
-  EXPECT_EQ(error_of([] { resolve_params(demo_task(), {parse_set_argument("fb.k=-1")}); }),
+  EXPECT_EQ(message_of([] { resolve_params(demo_task(), {parse_set_argument("fb.k=-1")}); }),
             "--set fb.k=-1: 'fb.k' must be in [0, inf), got -1");
-  EXPECT_EQ(error_of([] { resolve_params(demo_task(), {parse_set_argument("learn=yes")}); }),
+  EXPECT_EQ(message_of([] { resolve_params(demo_task(), {parse_set_argument("learn=yes")}); }),
             "--set learn=yes: 'learn' expects a boolean (true or false), got 'yes'");
-  EXPECT_EQ(error_of([] { resolve_params(demo_task(), {parse_set_argument("dmp.kernels=1")}); }),
+  EXPECT_EQ(message_of([] { resolve_params(demo_task(), {parse_set_argument("dmp.kernels=1")}); }),
             "--set dmp.kernels=1: 'dmp.kernels' must be in [2, 500], got 1");
-  EXPECT_EQ(error_of([] { resolve_params(demo_task(), {parse_set_argument("nope=1")}); }),
+  EXPECT_EQ(message_of([] { resolve_params(demo_task(), {parse_set_argument("nope=1")}); }),
             "--set nope=1: unknown parameter 'nope' for task 'demo'");
-  EXPECT_EQ(error_of([] { parse_set_argument("fb.k"); }),
+  EXPECT_EQ(message_of([] { parse_set_argument("fb.k"); }),
             "--set fb.k: expected dotted.name=value, got no '='");
 }
 
 TEST(Scenario, MissingFileIsAnInputError) {
-  EXPECT_EQ(error_of([] { load_scenario("no/such/file.toml"); }),
+  EXPECT_EQ(message_of([] { load_scenario("no/such/file.toml"); }),
             "no/such/file.toml: cannot open scenario file");
 }
 
