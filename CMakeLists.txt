@@ -16,7 +16,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 # Each folder is one library target; includes point downward only (see DESIGN.md).
 # A folder is added once it has code.
-foreach(area primitives engine robots tasks)
+foreach(area core primitives engine robots tasks)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

@@ -12,7 +12,7 @@ add_library(tandem_engine STATIC
 )
 add_library(tandem::engine ALIAS tandem_engine)
 target_include_directories(tandem_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(tandem_engine PUBLIC tandem::primitives Eigen3::Eigen)
+target_link_libraries(tandem_engine PUBLIC tandem::core Eigen3::Eigen)
 tandem_target_defaults(tandem_engine)
 
 # Bullet in double precision. Debian's BulletConfig-float64.cmake gives paths relative to its

@@ -21,7 +21,7 @@ add_library(tandem_primitives STATIC
 )
 add_library(tandem::primitives ALIAS tandem_primitives)
 target_include_directories(tandem_primitives PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(tandem_primitives PUBLIC Eigen3::Eigen)
+target_link_libraries(tandem_primitives PUBLIC tandem::core Eigen3::Eigen)
 tandem_target_defaults(tandem_primitives)
 # Lets GCC if-convert the clamp of fast_exp() into vector selects so its loops vectorize. It
 # changes no computed value (trapping math concerns floating-point exception flags only).

@@ -12,7 +12,7 @@ if(TARGET tandem_primitives)
   tandem_add_test(primitives/frequency_test.cpp LIBS tandem::primitives)
   tandem_add_test(primitives/gpr_test.cpp LIBS tandem::primitives)
   # Compiles the online regression sources itself with Eigen's allocation check and assertions on.
-  tandem_add_test(primitives/regression_no_malloc_test.cpp LIBS Eigen3::Eigen)
+  tandem_add_test(primitives/regression_no_malloc_test.cpp LIBS tandem::core Eigen3::Eigen)
   target_sources(test_primitives_regression_no_malloc PRIVATE
     ${PROJECT_SOURCE_DIR}/primitives/src/ilwr.cpp ${PROJECT_SOURCE_DIR}/primitives/src/rls.cpp
     ${PROJECT_SOURCE_DIR}/primitives/src/afo.cpp ${PROJECT_SOURCE_DIR}/primitives/src/simd_path.cpp)

@@ -6,7 +6,7 @@
 #include <string>
 #include <system_error>
 
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 

@@ -5,7 +5,7 @@
 #include <sstream>
 #include <string>
 
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 namespace {

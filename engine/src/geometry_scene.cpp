@@ -13,7 +13,7 @@
 #include <cmath>
 
 #include "tandem/engine/triangle_mesh.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 

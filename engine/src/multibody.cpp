@@ -8,7 +8,7 @@
 #include <cassert>
 
 #include "bullet_shapes.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 

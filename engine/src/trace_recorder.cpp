@@ -6,18 +6,9 @@
 #include <limits>
 
 #include "tandem/engine/atomic_file.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
-
-std::string format_double(double value) {
-  if (std::isnan(value)) return "nan";
-  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
-  assert(result.ec == std::errc());
-  return std::string(buffer, result.ptr);
-}
 
 int TraceRecorder::add_column(std::string name) {
   if (!times_s_.empty()) {

@@ -19,7 +19,7 @@
 #include "bullet_shapes.hpp"
 #include "tandem/engine/link_weld_constraint.hpp"
 #include "tandem/engine/triangle_mesh.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 

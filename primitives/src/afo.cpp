@@ -6,13 +6,12 @@
 #include <string>
 
 #include "messages.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 
 namespace {
 
-using detail::format_number;
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
@@ -24,17 +23,17 @@ double wrap_phase(double phi) {
 void check_positive(const char* where, const char* name, double value) {
   if (!(value > 0.0) || !std::isfinite(value)) {
     throw InputError(std::string(where) + ": '" + name + "' must be finite and > 0, got " +
-                     format_number(value));
+                     format_double(value));
   }
 }
 
 void check_step(const char* where, double y, double dt_s) {
   if (!(dt_s > 0.0) || !std::isfinite(dt_s)) {
     throw InputError(std::string(where) + ": dt_s must be finite and > 0, got " +
-                     format_number(dt_s));
+                     format_double(dt_s));
   }
   if (!std::isfinite(y)) {
-    throw InputError(std::string(where) + ": sample must be finite, got " + format_number(y));
+    throw InputError(std::string(where) + ": sample must be finite, got " + format_double(y));
   }
 }
 
@@ -51,7 +50,7 @@ void AdaptiveFourierOscillatorParams::validate() const {
   }
   if (!std::isfinite(initial_phase_rad)) {
     throw InputError(std::string(where) + ": 'initial_phase_rad' must be finite, got " +
-                     format_number(initial_phase_rad));
+                     format_double(initial_phase_rad));
   }
 }
 
@@ -119,12 +118,12 @@ void AfoPoolParams::validate() const {
     const double w = initial_frequencies_rad_per_s[i];
     if (!(w > 0.0) || !std::isfinite(w)) {
       throw InputError(std::string(where) + ": 'initial_frequencies_rad_per_s[" +
-                       std::to_string(i) + "]' must be finite and > 0, got " + format_number(w));
+                       std::to_string(i) + "]' must be finite and > 0, got " + format_double(w));
     }
   }
   if (!(amplitude_fraction >= 0.0 && amplitude_fraction <= 1.0)) {
     throw InputError(std::string(where) + ": 'amplitude_fraction' must be in [0, 1], got " +
-                     format_number(amplitude_fraction));
+                     format_double(amplitude_fraction));
   }
 }
 

@@ -11,7 +11,7 @@
 #include <utility>
 
 #include "simd.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 

@@ -6,7 +6,7 @@
 #include <utility>
 
 #include "dmp_kernels.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 #include "tandem/primitives/periodic_dmp.hpp"
 
 namespace tandem {

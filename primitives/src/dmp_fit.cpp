@@ -6,7 +6,7 @@
 #include <string>
 
 #include "tandem/primitives/batch_lwr.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 

@@ -3,7 +3,7 @@
 #include <cstring>
 #include <string>
 
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "learning_checks.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 

@@ -9,13 +9,12 @@
 #include <vector>
 
 #include "messages.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 
 namespace {
 
-using detail::format_number;
 
 constexpr const char* kWhere = "extract_frequency";
 
@@ -109,7 +108,7 @@ void FrequencyExtractionParams::validate() const {
   for (std::size_t i = 0; i < guesses_hz.size(); ++i) {
     if (!(guesses_hz[i] > 0.0) || !std::isfinite(guesses_hz[i])) {
       throw InputError("FrequencyExtractionParams: 'guesses_hz[" + std::to_string(i) +
-                       "]' must be finite and > 0, got " + format_number(guesses_hz[i]));
+                       "]' must be finite and > 0, got " + format_double(guesses_hz[i]));
     }
   }
 }
@@ -126,7 +125,7 @@ FrequencyEstimate extract_frequency(const Eigen::Ref<const Eigen::VectorXd>& sam
   params.validate();
   if (!(dt_s > 0.0) || !std::isfinite(dt_s)) {
     throw InputError(std::string(kWhere) + ": dt_s must be finite and > 0, got " +
-                     format_number(dt_s));
+                     format_double(dt_s));
   }
   const Eigen::Index n = samples.size();
   if (n < 3) {
@@ -136,13 +135,13 @@ FrequencyEstimate extract_frequency(const Eigen::Ref<const Eigen::VectorXd>& sam
   for (Eigen::Index k = 0; k < n; ++k) {
     if (!std::isfinite(samples[k])) {
       throw InputError(std::string(kWhere) + ": sample " + std::to_string(k) +
-                       " must be finite, got " + format_number(samples[k]));
+                       " must be finite, got " + format_double(samples[k]));
     }
   }
   const double mean = samples.mean();
   const double rms = std::sqrt((samples.array() - mean).square().mean());
   if (!(rms > 0.0)) {
-    throw InputError(std::string(kWhere) + ": samples are constant (" + format_number(mean) +
+    throw InputError(std::string(kWhere) + ": samples are constant (" + format_double(mean) +
                      "); expected a periodic signal");
   }
   const Eigen::VectorXd normalized = (samples.array() - mean) / rms;
@@ -166,7 +165,7 @@ FrequencyEstimate extract_frequency(const Eigen::Ref<const Eigen::VectorXd>& sam
     throw InputError(std::string(kWhere) + " (" + method_name(method) + "): the oscillator phase " +
                      "wrapped " + std::to_string(most_wraps) + " time(s) over " +
                      std::to_string(n) + " samples (" +
-                     format_number(dt_s * static_cast<double>(n)) +
+                     format_double(dt_s * static_cast<double>(n)) +
                      " s); expected a demonstration of several periods");
   }
   // Among the runs that model the signal about as well as the best one, the highest base

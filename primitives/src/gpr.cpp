@@ -8,7 +8,7 @@
 #include <string>
 
 #include "messages.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 
@@ -20,12 +20,11 @@ constexpr double kMaxSignalVariance = 1e3;
 constexpr double kMaxNoiseVariance = 10.0;
 constexpr double kLengthScaleRange = 1e2;  // length scales within [1/100, 100] input std
 
-using detail::format_number;
 
 void check_positive(const char* name, double value) {
   if (!(value > 0.0) || !std::isfinite(value)) {
     throw InputError(std::string("GprParams: '") + name + "' must be finite and > 0, got " +
-                     format_number(value));
+                     format_double(value));
   }
 }
 
@@ -34,7 +33,7 @@ void check_finite(const Eigen::Ref<const Eigen::MatrixXd>& m, const char* name) 
     for (Eigen::Index j = 0; j < m.cols(); ++j) {
       if (!std::isfinite(m(i, j))) {
         throw InputError(std::string(kWhere) + ": " + name + "(" + std::to_string(i) + ", " +
-                         std::to_string(j) + ") must be finite, got " + format_number(m(i, j)));
+                         std::to_string(j) + ") must be finite, got " + format_double(m(i, j)));
       }
     }
   }
@@ -139,7 +138,7 @@ GaussianProcessRegression::GaussianProcessRegression(
     throw InputError(std::string(kWhere) +
                      ": the training covariance is not positive definite; expected distinct "
                      "inputs or a larger 'min_noise_variance', got " +
-                     format_number(hyper_.noise_variance));
+                     format_double(hyper_.noise_variance));
   }
   alpha_ = llt_.solve(targets_);
   log_marginal_likelihood_ = log_marginal_likelihood(hyper_);

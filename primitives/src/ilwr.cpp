@@ -7,13 +7,12 @@
 
 #include "messages.hpp"
 #include "simd.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 
 namespace {
 
-using detail::format_number;
 using detail::throw_size;
 
 // Eq 8, P - P^2 r^2 / (lambda / psi + P r^2) all over lambda, simplifies exactly to
@@ -64,15 +63,15 @@ TANDEM_TARGET_AVX2 void ilwr_step_avx2(Eigen::Index n, Eigen::Index dofs, double
 void IlwrParams::validate() const {
   if (!(forgetting > 0.0 && forgetting <= 1.0)) {
     throw InputError("IlwrParams: 'forgetting' must be in (0, 1], got " +
-                     format_number(forgetting));
+                     format_double(forgetting));
   }
   if (!(initial_p > 0.0) || !std::isfinite(initial_p)) {
     throw InputError("IlwrParams: 'initial_p' must be finite and > 0, got " +
-                     format_number(initial_p));
+                     format_double(initial_p));
   }
   if (!(p_floor >= 0.0) || !std::isfinite(p_floor)) {
     throw InputError("IlwrParams: 'p_floor' must be finite and >= 0, got " +
-                     format_number(p_floor));
+                     format_double(p_floor));
   }
 }
 
@@ -135,7 +134,7 @@ void Ilwr::reset() {
 
 void Ilwr::reset_p(double value) {
   if (!(value > 0.0) || !std::isfinite(value)) {
-    throw InputError("Ilwr::reset_p: value must be finite and > 0, got " + format_number(value));
+    throw InputError("Ilwr::reset_p: value must be finite and > 0, got " + format_double(value));
   }
   p_.setConstant(value);
 }

@@ -8,7 +8,7 @@
 #include <string>
 #include <string_view>
 
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem::learning_checks {
 

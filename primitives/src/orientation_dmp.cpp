@@ -8,7 +8,7 @@
 
 #include "tandem/primitives/batch_lwr.hpp"
 #include "tandem/primitives/dmp_fit.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 

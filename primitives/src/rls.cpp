@@ -5,20 +5,19 @@
 #include <string>
 
 #include "messages.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 
-using detail::format_number;
 using detail::throw_size;
 
 void RlsParams::validate() const {
   if (!(forgetting > 0.0 && forgetting <= 1.0)) {
-    throw InputError("RlsParams: 'forgetting' must be in (0, 1], got " + format_number(forgetting));
+    throw InputError("RlsParams: 'forgetting' must be in (0, 1], got " + format_double(forgetting));
   }
   if (!(initial_covariance > 0.0) || !std::isfinite(initial_covariance)) {
     throw InputError("RlsParams: 'initial_covariance' must be finite and > 0, got " +
-                     format_number(initial_covariance));
+                     format_double(initial_covariance));
   }
 }
 
@@ -138,7 +137,7 @@ void Rls::predict(const Eigen::Ref<const Eigen::VectorXd>& features,
 void Rls::reset_covariance(double value) {
   if (!(value > 0.0) || !std::isfinite(value)) {
     throw InputError("Rls::reset_covariance: value must be finite and > 0, got " +
-                     format_number(value));
+                     format_double(value));
   }
   covariance_.setIdentity();
   covariance_ *= value;

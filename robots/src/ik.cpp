@@ -5,7 +5,7 @@
 #include <limits>
 #include <string>
 
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 #include "tandem/robots/kinematics.hpp"
 
 namespace tandem {

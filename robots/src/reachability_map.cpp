@@ -10,7 +10,7 @@
 #include <string>
 
 #include "tandem/engine/atomic_file.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 #include "tandem/robots/kinematics.hpp"
 #include "tandem/robots/robot_data.hpp"
 

@@ -9,7 +9,7 @@
 #include <limits>
 #include <sstream>
 
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 namespace {

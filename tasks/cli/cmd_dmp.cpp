@@ -10,7 +10,7 @@
 #include "tandem/engine/trace_recorder.hpp"
 #include "tandem/primitives/dmp_fit.hpp"
 #include "tandem/primitives/frequency.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 #include "tandem/tasks/csv.hpp"
 #include "tandem/tasks/dmp_file.hpp"
 

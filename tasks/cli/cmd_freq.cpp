@@ -7,7 +7,7 @@
 #include "commands.hpp"
 #include "tandem/engine/atomic_file.hpp"
 #include "tandem/primitives/frequency.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 #include "tandem/tasks/csv.hpp"
 
 namespace tandem::cli {

@@ -12,7 +12,7 @@
 #include "commands.hpp"
 #include "tandem/engine/atomic_file.hpp"
 #include "tandem/engine/trace_recorder.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 #include "tandem/tasks/runner.hpp"
 #include "tandem/tasks/scenario.hpp"
 #include "tandem/tasks/task_registry.hpp"

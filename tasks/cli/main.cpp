@@ -5,7 +5,7 @@
 #include <exception>
 
 #include "commands.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"tandem: simulator and benchmark for robots that cooperate", "tandem"};

@@ -10,7 +10,7 @@
 #include "tandem/primitives/coaching.hpp"
 #include "tandem/primitives/dmp_fit.hpp"
 #include "tandem/primitives/force_adaptation.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 #include "tandem/primitives/periodic_dmp.hpp"
 #include "tandem/tasks/trace_metrics.hpp"
 

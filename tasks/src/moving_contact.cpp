@@ -8,7 +8,7 @@
 #include "tandem/primitives/basis.hpp"
 #include "tandem/primitives/coupling.hpp"
 #include "tandem/primitives/dmp_fit.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 #include "tandem/primitives/periodic_dmp.hpp"
 #include "tandem/primitives/repetitive_control.hpp"
 #include "tandem/tasks/trace_metrics.hpp"

@@ -8,7 +8,7 @@
 #include <random>
 
 #include "tandem/engine/atomic_file.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 #include "tandem_tasks_build_config.hpp"
 
 namespace tandem {

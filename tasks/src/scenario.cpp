@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 

@@ -4,18 +4,6 @@
 
 namespace tandem {
 
-std::string Status::to_string() const {
-  switch (kind) {
-    case StatusKind::kOk:
-      return "ok";
-    case StatusKind::kFailed:
-      return "failed:" + reason;
-    case StatusKind::kDiverged:
-      return "diverged:" + reason;
-  }
-  return "ok";
-}
-
 void MetricSet::set(std::string_view name, double value) {
   for (auto& [key, old] : entries_) {
     if (key == name) {

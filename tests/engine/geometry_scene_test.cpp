@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "tandem/engine/triangle_mesh.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 namespace {

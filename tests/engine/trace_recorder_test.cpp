@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "tandem/engine/atomic_file.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 namespace {

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "tandem/engine/triangle_mesh.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 namespace {

@@ -6,7 +6,7 @@
 #include <numbers>
 #include <random>
 
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 namespace {

@@ -12,7 +12,7 @@
 #include "malloc_counter.hpp"
 #include "tandem/primitives/dmp_fit.hpp"
 #include "tandem/primitives/force_adaptation.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 namespace {

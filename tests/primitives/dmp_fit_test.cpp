@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 namespace {

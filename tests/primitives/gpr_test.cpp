@@ -8,7 +8,7 @@
 #include <string>
 
 #include "input_error_message.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 namespace {

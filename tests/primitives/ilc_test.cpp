@@ -9,7 +9,7 @@
 
 #include "input_error_message.hpp"
 #include "malloc_counter.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 namespace {

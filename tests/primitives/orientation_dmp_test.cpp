@@ -6,7 +6,7 @@
 #include <numbers>
 
 #include "malloc_counter.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 namespace {

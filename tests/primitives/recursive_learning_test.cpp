@@ -11,7 +11,7 @@
 #include "input_error_message.hpp"
 #include "malloc_counter.hpp"
 #include "tandem/primitives/ilc.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 #include "tandem/primitives/repetitive_control.hpp"
 
 namespace tandem {

@@ -13,7 +13,7 @@
 #include "malloc_counter.hpp"
 #include "tandem/primitives/coupling.hpp"
 #include "tandem/primitives/dmp_fit.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 #include "tandem/primitives/periodic_dmp.hpp"
 
 namespace tandem {

@@ -11,7 +11,7 @@
 
 #include "input_error_message.hpp"
 #include "tandem/primitives/basis.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 namespace {

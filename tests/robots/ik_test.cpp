@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <random>
 
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 #include "tandem/robots/kinematics.hpp"
 
 namespace tandem {

@@ -8,7 +8,7 @@
 #include <numbers>
 
 #include "input_error_message.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 #include "tandem/robots/ik.hpp"
 #include "tandem/robots/kinematics.hpp"
 

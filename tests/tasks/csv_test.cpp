@@ -6,7 +6,7 @@
 #include <fstream>
 #include <string>
 
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 namespace {

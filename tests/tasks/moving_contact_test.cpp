@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 #include "tandem/tasks/runner.hpp"
 #include "tandem/tasks/scenario.hpp"
 

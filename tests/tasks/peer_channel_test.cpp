@@ -9,7 +9,7 @@
 
 #include "tandem/primitives/coupling.hpp"
 #include "tandem/primitives/dmp_fit.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 #include "tandem/primitives/periodic_dmp.hpp"
 #include "tandem/tasks/scenario.hpp"
 

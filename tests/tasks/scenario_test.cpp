@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "input_error_message.hpp"
-#include "tandem/primitives/input_error.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 namespace {

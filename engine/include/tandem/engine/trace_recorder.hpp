@@ -6,11 +6,9 @@
 #include <string_view>
 #include <vector>
 
-namespace tandem {
+#include "tandem/core/format.hpp"
 
-/// Shortest decimal text of `value` that parses back to the same double (std::to_chars);
-/// "nan", "inf" and "-inf" for the non-finite values.
-std::string format_double(double value);
+namespace tandem {
 
 /// A table of named columns, one row per control tick, time first. Columns are declared before
 /// the first row; rows are appended with begin_row() and filled with set(). Storage is one

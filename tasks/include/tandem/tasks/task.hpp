@@ -8,27 +8,12 @@
 #include <utility>
 #include <vector>
 
+#include "tandem/core/status.hpp"
 #include "tandem/tasks/param.hpp"
 
 namespace tandem {
 
 class TraceRecorder;
-
-/// Outcome of a run as a value (STYLE.md, errors tier 3).
-enum class StatusKind { kOk, kFailed, kDiverged };
-
-/// `ok`, `failed:<reason>` (goal not reached) or `diverged:<what>` (NaN or runaway state).
-struct Status {
-  StatusKind kind = StatusKind::kOk;
-  std::string reason;  ///< Empty for kOk.
-
-  static Status ok() { return {}; }
-  static Status failed(std::string reason) { return {StatusKind::kFailed, std::move(reason)}; }
-  static Status diverged(std::string what) { return {StatusKind::kDiverged, std::move(what)}; }
-
-  /// "ok", "failed:<reason>" or "diverged:<what>".
-  std::string to_string() const;
-};
 
 /// Named scalar results in insertion order. Names carry their unit (`force_rms_n`).
 class MetricSet {
