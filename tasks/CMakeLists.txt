@@ -12,6 +12,9 @@ add_library(tandem_tasks STATIC
   src/builtin_tasks.cpp
   src/runner.cpp
   src/peer_channel.cpp
+  src/random_streams.cpp
+  src/episode.cpp
+  src/schema_pieces.cpp
   src/trace_metrics.cpp
   src/moving_contact.cpp
   src/force_adapt.cpp

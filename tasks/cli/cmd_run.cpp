@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -10,9 +11,9 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "tandem/core/input_error.hpp"
 #include "tandem/engine/atomic_file.hpp"
 #include "tandem/engine/trace_recorder.hpp"
-#include "tandem/core/input_error.hpp"
 #include "tandem/tasks/runner.hpp"
 #include "tandem/tasks/scenario.hpp"
 #include "tandem/tasks/task_registry.hpp"
@@ -70,6 +71,12 @@ ResolvedScenario gather_overrides(const TaskDescription& task, const std::string
                                   const std::vector<std::string>& sets) {
   ResolvedScenario resolved;
   if (!scenario_path.empty()) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(scenario_path, ec)) {
+      throw InputError(
+          scenario_path + ": --scenario expects a TOML file, got " +
+          (std::filesystem::is_directory(scenario_path, ec) ? "a folder" : "no such file"));
+    }
     Scenario scenario = load_scenario(scenario_path);
     if (scenario.task && *scenario.task != task.name) {
       throw InputError(scenario.task_origin + ": scenario is for task '" + *scenario.task +
@@ -211,8 +218,9 @@ struct RunOptions {
   std::string controller;
   std::string scenario;
   std::vector<std::string> sets;
-  std::uint64_t seed = 1;
+  std::string seed = "1";
   std::string out;
+  std::string trace_every = "1";
   bool quiet = false;
 };
 
@@ -221,10 +229,31 @@ struct CompareOptions {
   std::vector<std::string> controllers;
   std::string scenario;
   std::vector<std::string> sets;
-  int seeds = 1;
+  std::string seeds = "1";
   std::string out;
+  std::string trace_every = "1";
   bool quiet = false;
 };
+
+// A flag's value as an unsigned decimal integer in [min, max]: digits only (no sign, no
+// exponent, no spaces), no overflow. Throws InputError naming the flag otherwise.
+std::uint64_t parse_count(const std::string& flag, const std::string& text, std::uint64_t min,
+                          std::uint64_t max) {
+  std::uint64_t value = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  const bool digits_only = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) {
+    return c >= '0' && c <= '9';
+  });
+  if (!digits_only || ec != std::errc() || ptr != end || value < min || value > max) {
+    throw InputError(flag + ": expected an integer in [" + std::to_string(min) + ", " +
+                     std::to_string(max) + "], got '" + text + "'");
+  }
+  return value;
+}
+
+// Seeds are integers in [0, 2^63 - 1], so that every seed has one spelling.
+constexpr std::uint64_t kMaxSeed = (std::uint64_t{1} << 63U) - 1U;
 
 }  // namespace
 
@@ -255,12 +284,18 @@ void add_run_commands(CLI::App& app, int& exit_code) {
   run->add_option("--scenario", run_options->scenario, "Scenario file (TOML)");
   run->add_option("--set", run_options->sets, "Override a parameter: dotted.name=value")
       ->take_all();
-  run->add_option("--seed", run_options->seed, "Seed of the run's random generator");
+  run->add_option("--seed", run_options->seed,
+                  "Seed of the run's random streams, an integer in [0, 2^63-1] (default 1)");
+  run->add_option("--trace-every", run_options->trace_every,
+                  "Keep one trace row in N control ticks (default 1: every tick)");
   run->add_option("--out", run_options->out,
                   "Output folder (default out/<task>/<controller>/seed-<seed>)");
   run->add_flag("--quiet", run_options->quiet, "No summary table and no progress");
   run->callback([run_options, &exit_code]() {
     const RunOptions& o = *run_options;
+    const std::uint64_t seed = parse_count("--seed", o.seed, 0, kMaxSeed);
+    const auto trace_every =
+        static_cast<std::int64_t>(parse_count("--trace-every", o.trace_every, 1, 1000000000));
     const TaskRegistry registry = make_builtin_registry();
     const Task& task = registry.get(o.task);
     const TaskDescription& description = task.describe();
@@ -270,15 +305,16 @@ void add_run_commands(CLI::App& app, int& exit_code) {
     if (controller.empty()) controller = description.controllers.front();
     check_controller(description, controller);
     const ParamSet params = resolve_params(description, scenario.overrides);
-    const std::filesystem::path dir = o.out.empty()
-                                          ? std::filesystem::path("out") / o.task / controller /
-                                                ("seed-" + std::to_string(o.seed))
-                                          : std::filesystem::path(o.out);
-    const std::string label = o.task + " " + controller + " seed " + std::to_string(o.seed);
+    const std::filesystem::path dir =
+        o.out.empty()
+            ? std::filesystem::path("out") / o.task / controller / ("seed-" + std::to_string(seed))
+            : std::filesystem::path(o.out);
+    const std::string label = o.task + " " + controller + " seed " + std::to_string(seed);
     Progress progress(o.quiet);
-    const RunOutcome outcome = run_task(task, controller, params, o.seed, progress.bar(label));
+    RunSettings settings{progress.bar(label), dir / "trace.csv", trace_every, nullptr};
+    RunOutcome outcome = run_task(task, controller, params, seed, settings);
     progress.finished(label, outcome);
-    write_run(dir, description, controller, o.seed, params, outcome);
+    write_run(dir, description, controller, seed, params, outcome);
     if (!o.quiet) print_summary(label, outcome, dir);
     exit_code = exit_status(outcome.result.status);
   });
@@ -293,33 +329,47 @@ void add_run_commands(CLI::App& app, int& exit_code) {
   compare->add_option("--scenario", compare_options->scenario, "Scenario file (TOML)");
   compare->add_option("--set", compare_options->sets, "Override a parameter: dotted.name=value")
       ->take_all();
-  compare->add_option("--seeds", compare_options->seeds, "Seeds 1..K for every controller")
-      ->check(CLI::Range(1, 1000000));
+  compare->add_option("--seeds", compare_options->seeds,
+                      "Seeds 1..K for every controller, K in [1, 1000000]");
+  compare->add_option("--trace-every", compare_options->trace_every,
+                      "Keep one trace row in N control ticks (default 1: every tick)");
   compare->add_option("--out", compare_options->out, "Output folder (default out/<task>/compare)");
   compare->add_flag("--quiet", compare_options->quiet, "No progress lines");
   compare->callback([compare_options, &exit_code]() {
     const CompareOptions& o = *compare_options;
+    const auto seed_count = parse_count("--seeds", o.seeds, 1, 1000000);
+    const auto trace_every =
+        static_cast<std::int64_t>(parse_count("--trace-every", o.trace_every, 1, 1000000000));
     const TaskRegistry registry = make_builtin_registry();
     const Task& task = registry.get(o.task);
     const TaskDescription& description = task.describe();
-    for (const auto& controller : o.controllers) check_controller(description, controller);
+    for (std::size_t i = 0; i < o.controllers.size(); ++i) {
+      check_controller(description, o.controllers[i]);
+      for (std::size_t j = 0; j < i; ++j) {
+        if (o.controllers[j] == o.controllers[i]) {
+          throw InputError("--controllers: '" + o.controllers[i] +
+                           "' is listed twice (each controller runs once per seed)");
+        }
+      }
+    }
     const ResolvedScenario scenario = gather_overrides(description, o.scenario, o.sets);
     const ParamSet params = resolve_params(description, scenario.overrides);
     const std::filesystem::path dir = o.out.empty()
                                           ? std::filesystem::path("out") / o.task / "compare"
                                           : std::filesystem::path(o.out);
     std::vector<std::uint64_t> seeds;
-    for (int s = 1; s <= o.seeds; ++s) seeds.push_back(static_cast<std::uint64_t>(s));
+    for (std::uint64_t s = 1; s <= seed_count; ++s) seeds.push_back(s);
     Progress progress(o.quiet);
     std::vector<CompareRun> runs;
     int status = 0;
     for (const auto& controller : o.controllers) {
       for (const std::uint64_t seed : seeds) {
         const std::string label = o.task + " " + controller + " seed " + std::to_string(seed);
-        const RunOutcome outcome = run_task(task, controller, params, seed, progress.bar(label));
+        const std::filesystem::path run_dir = dir / controller / ("seed-" + std::to_string(seed));
+        RunSettings settings{progress.bar(label), run_dir / "trace.csv", trace_every, nullptr};
+        RunOutcome outcome = run_task(task, controller, params, seed, settings);
         progress.finished(label, outcome);
-        write_run(dir / controller / ("seed-" + std::to_string(seed)), description, controller,
-                  seed, params, outcome);
+        write_run(run_dir, description, controller, seed, params, outcome);
         runs.push_back(CompareRun{controller, seed, outcome.result.status, outcome.result.metrics,
                                   outcome.result.sim_time_s, outcome.wall_time_s});
         status = std::max(status, exit_status(outcome.result.status));

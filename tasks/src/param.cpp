@@ -120,6 +120,10 @@ std::string ParamSpec::check(const ParamValue& value) const {
                param_value_text(value);
       }
       const double v = std::get<double>(value);
+      if (!std::isfinite(v)) {
+        return quoted + " must be a finite number in " + range.to_string() + ", got " +
+               param_value_text(value);
+      }
       if (!range.contains(v)) {
         return quoted + " must be in " + range.to_string() + ", got " + param_value_text(value);
       }

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <string>
 
-#include "tandem/engine/trace_recorder.hpp"
 #include "tandem/core/input_error.hpp"
+#include "tandem/engine/trace_recorder.hpp"
 
 namespace tandem {
 
@@ -16,29 +16,14 @@ void PeerChannelParams::validate() const {
     throw InputError("peer channel: 'channel.latency_s' must be in [0, inf), got " +
                      format_double(latency_s));
   }
-  if (!(drop_rate >= 0.0 && drop_rate < 1.0)) {
-    throw InputError("peer channel: 'channel.drop_rate' must be in [0, 1), got " +
+  if (!(drop_rate >= 0.0 && drop_rate <= 1.0)) {
+    throw InputError("peer channel: 'channel.drop_rate' must be in [0, 1], got " +
                      format_double(drop_rate));
   }
 }
 
 int PeerChannelParams::latency_ticks() const {
   return static_cast<int>(std::lround(latency_s / tick_s));
-}
-
-void add_peer_channel_params(std::vector<ParamSpec>& schema, double latency_s, double drop_rate) {
-  schema.push_back(ParamSpec::real("channel.latency_s", latency_s, ParamRange::closed(0.0, 10.0),
-                                   "s", "delay of peer messages, rounded to control ticks"));
-  schema.push_back(ParamSpec::real("channel.drop_rate", drop_rate, {0.0, 1.0, false, true}, "",
-                                   "probability that a peer message is lost"));
-}
-
-PeerChannelParams peer_channel_params(const ParamSet& params, double tick_s) {
-  PeerChannelParams out;
-  out.latency_s = params.real("channel.latency_s");
-  out.drop_rate = params.real("channel.drop_rate");
-  out.tick_s = tick_s;
-  return out;
 }
 
 PeerChannel::PeerChannel(const PeerChannelParams& params) : params_(params) {

@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "tandem/engine/atomic_file.hpp"
 #include "tandem/core/input_error.hpp"
+#include "tandem/engine/atomic_file.hpp"
 #include "tandem_tasks_build_config.hpp"
 
 namespace tandem {
@@ -82,11 +82,13 @@ void check_controller(const TaskDescription& task, std::string_view controller) 
 }
 
 RunOutcome run_task(const Task& task, std::string_view controller, const ParamSet& params,
-                    std::uint64_t seed, const ProgressFn& progress) {
+                    std::uint64_t seed, const RunSettings& settings) {
   check_controller(task.describe(), controller);
   RunOutcome outcome;
-  std::mt19937_64 rng(seed);
-  TaskContext context{rng, outcome.trace, progress};
+  outcome.trace.set_decimation(settings.trace_every);
+  if (!settings.trace_path.empty()) outcome.trace.stream_to(settings.trace_path);
+  RandomStreams streams(seed);
+  TaskContext context{streams, outcome.trace, settings.progress, settings.assets};
   const auto start = std::chrono::steady_clock::now();
   outcome.result = task.run(params, controller, context);
   const auto stop = std::chrono::steady_clock::now();
@@ -107,26 +109,35 @@ std::string metrics_json(const TaskDescription& task, std::string_view controlle
   root["controller"] = std::string(controller);
   root["seed"] = seed;
   root["status"] = result.status.to_string();
+  root["plant"] = std::string(plant_name(result.plant));
   root["params"] = params_json(params);
   root["metrics"] = metrics_object(result.metrics);
   Json cycles = Json::array();
   for (const auto& cycle : result.cycles) cycles.push_back(metrics_object(cycle));
   root["cycles"] = std::move(cycles);
   const double rtf = outcome.wall_time_s > 0.0 ? result.sim_time_s / outcome.wall_time_s : 0.0;
-  root["timing"] = Json{{"sim_time_s", result.sim_time_s},
-                        {"wall_time_s", outcome.wall_time_s},
-                        {"real_time_factor", rtf},
-                        {"physics_steps", result.physics_steps}};
+  Json timing = Json{{"sim_time_s", result.sim_time_s},
+                     {"wall_time_s", outcome.wall_time_s},
+                     {"real_time_factor", rtf},
+                     {"control_ticks", result.control_ticks}};
+  // Bullet physics steps only where Bullet ran; an analytic plant reports its own steps.
+  timing[result.plant == Plant::kBullet ? "physics_steps" : "plant_steps"] = result.physics_steps;
+  timing["trace_rows"] = outcome.trace.rows();
+  root["timing"] = std::move(timing);
   root["build"] = build_json();
   return root.dump(2) + "\n";
 }
 
 void write_run(const std::filesystem::path& dir, const TaskDescription& task,
                std::string_view controller, std::uint64_t seed, const ParamSet& params,
-               const RunOutcome& outcome) {
+               RunOutcome& outcome) {
+  if (outcome.trace.streaming()) {
+    outcome.trace.commit();
+  } else {
+    outcome.trace.write_csv(dir / "trace.csv");
+  }
   write_file_atomically(dir / "metrics.json",
                         metrics_json(task, controller, seed, params, outcome));
-  outcome.trace.write_csv(dir / "trace.csv");
 }
 
 std::vector<MetricSummary> summarize(const std::vector<std::string>& controllers,

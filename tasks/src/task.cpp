@@ -1,8 +1,42 @@
 #include "tandem/tasks/task.hpp"
 
 #include <limits>
+#include <string>
+
+#include "tandem/core/format.hpp"
 
 namespace tandem {
+
+namespace {
+
+Status goal(const MetricSet& metrics, std::string_view metric, double bound, std::string_view param,
+            bool at_most) {
+  const double value = metrics.get(metric);
+  const bool met = at_most ? value <= bound : value >= bound;
+  if (met) return Status::ok();
+  return Status::failed(std::string(metric) + " " + format_double(value) +
+                        (at_most ? " > " : " < ") + format_double(bound) + " (" +
+                        std::string(param) + ")");
+}
+
+}  // namespace
+
+Status goal_at_most(const MetricSet& metrics, std::string_view metric, double bound,
+                    std::string_view param) {
+  return goal(metrics, metric, bound, param, true);
+}
+
+Status goal_at_least(const MetricSet& metrics, std::string_view metric, double bound,
+                     std::string_view param) {
+  return goal(metrics, metric, bound, param, false);
+}
+
+void TaskResult::take(const EpisodeStats& stats) {
+  status = stats.status;
+  sim_time_s = stats.sim_time_s;
+  control_ticks = stats.control_ticks;
+  physics_steps = stats.physics_steps;
+}
 
 void MetricSet::set(std::string_view name, double value) {
   for (auto& [key, old] : entries_) {

@@ -16,7 +16,7 @@ MetricSet run_metrics(std::string_view controller, const std::vector<std::string
   for (const auto& s : sets) overrides.push_back(parse_set_argument(s));
   const ParamSet params = resolve_params(task->describe(), overrides);
   const RunOutcome outcome = run_task(*task, controller, params, 1);
-  EXPECT_EQ(outcome.result.status.to_string(), "ok");
+  EXPECT_NE(outcome.result.status.kind, StatusKind::kDiverged) << outcome.result.status.to_string();
   if (cycles != nullptr) *cycles = outcome.result.cycles;
   return outcome.result.metrics;
 }
@@ -70,9 +70,45 @@ TEST(ForceAdapt, DirectLearnsASinusoidalReferenceForce) {
   EXPECT_LT(cycles.back().get("force_rms_n"), 0.3 * cycles.front().get("force_rms_n"));
 }
 
-TEST(ForceAdapt, FlatSurfaceHasNoHysteresis) {
-  const MetricSet m = run_metrics("velocity-resolved", {"surface.shape=flat", "periods=2"});
-  EXPECT_EQ(m.get("hysteresis_n"), 0.0);  // no slope: neither up nor down
+// The ordering beyond the default slope: 5 to 30 degrees, up or down (seen: Diff 0.03-0.2 N,
+// Direct 0.2-1.6 N, velocity-resolved 1.9-11 N). The velocity-resolved hysteresis grows with the
+// slope: the lag of its height behind the surface is proportional to the surface's rate.
+TEST(ForceAdapt, OrderingHoldsOverSlopesAndHysteresisGrowsWithTheSlope) {
+  double previous_hysteresis = 0.0;
+  for (const char* slope : {"5", "15", "30"}) {
+    const std::vector<std::string> sets{"surface.shape=tilted",
+                                        std::string("surface.slope_deg=") + slope, "periods=6"};
+    const MetricSet velocity = run_metrics("velocity-resolved", sets);
+    const MetricSet direct = run_metrics("direct", sets);
+    const MetricSet diff = run_metrics("diff", sets);
+    EXPECT_LT(diff.get("force_rms_n"), direct.get("force_rms_n")) << slope;
+    EXPECT_LT(direct.get("force_rms_n"), velocity.get("force_rms_n")) << slope;
+    EXPECT_GT(velocity.get("hysteresis_n"), 1.5 * previous_hysteresis) << slope;
+    previous_hysteresis = velocity.get("hysteresis_n");
+  }
+  const MetricSet down = run_metrics("diff", {"surface.shape=tilted", "surface.slope_deg=-15"});
+  const MetricSet direct_down =
+      run_metrics("direct", {"surface.shape=tilted", "surface.slope_deg=-15"});
+  EXPECT_LT(down.get("force_rms_n"), direct_down.get("force_rms_n"));
+}
+
+// The goals: Diff on the default slope meets them; a stiff surface (5000 N/m) makes the
+// Direct law bounce off it (contact lost over 80 % of a period), and the run says so, not ok.
+TEST(ForceAdapt, StatusSaysWhetherContactAndForceGoalsWereMet) {
+  const auto task = make_force_adapt_task();
+  auto status = [&](std::string_view controller, const std::vector<std::string>& sets) {
+    std::vector<ParamOverride> overrides;
+    for (const auto& s : sets) overrides.push_back(parse_set_argument(s));
+    return run_task(*task, controller, resolve_params(task->describe(), overrides), 1)
+        .result.status;
+  };
+  EXPECT_EQ(status("diff", {}).to_string(), "ok");
+  const Status stiff = status("direct", {"env.stiffness_n_per_m=5000"});
+  EXPECT_EQ(stiff.kind, StatusKind::kFailed);
+  EXPECT_EQ(stiff.reason.rfind("contact_lost_fraction ", 0), 0U) << stiff.reason;
+  const Status lagging = status("velocity-resolved", {});
+  EXPECT_EQ(lagging.kind, StatusKind::kFailed);
+  EXPECT_EQ(lagging.reason.rfind("force_rms_n ", 0), 0U) << lagging.reason;
 }
 
 }  // namespace

@@ -7,11 +7,12 @@
 #include <cmath>
 #include <numbers>
 
+#include "tandem/core/input_error.hpp"
 #include "tandem/primitives/coupling.hpp"
 #include "tandem/primitives/dmp_fit.hpp"
-#include "tandem/core/input_error.hpp"
 #include "tandem/primitives/periodic_dmp.hpp"
 #include "tandem/tasks/scenario.hpp"
+#include "tandem/tasks/schema_pieces.hpp"
 
 namespace tandem {
 namespace {
@@ -77,27 +78,29 @@ TEST(PeerChannel, DropsAtTheGivenRateKeepTheLastMessageAndRepeatWithTheSeed) {
 TEST(PeerChannel, ScenarioParametersResolveIntoChannelParameters) {
   TaskDescription task;
   task.name = "pair";
-  add_peer_channel_params(task.params);
+  const ParamBinding<PeerChannelParams> binding = channel_binding();
+  task.params = binding.specs();
   const ParamSet params = resolve_params(task, {parse_set_argument("channel.latency_s=0.003"),
                                                 parse_set_argument("channel.drop_rate=0.1")});
-  const PeerChannelParams channel = peer_channel_params(params, 1e-3);
+  PeerChannelParams channel = binding.read(params);
+  channel.tick_s = 1e-3;
   EXPECT_EQ(channel.latency_ticks(), 3);
   EXPECT_EQ(channel.drop_rate, 0.1);
   try {
-    resolve_params(task, {parse_set_argument("channel.drop_rate=1")});
+    resolve_params(task, {parse_set_argument("channel.drop_rate=1.5")});
     FAIL() << "no error";
   } catch (const InputError& e) {
     EXPECT_STREQ(e.what(),
-                 "--set channel.drop_rate=1: 'channel.drop_rate' must be in [0, 1), got 1");
+                 "--set channel.drop_rate=1.5: 'channel.drop_rate' must be in [0, 1], got 1.5");
   }
 }
 
 TEST(PeerChannel, InvalidParametersNameTheField) {
   try {
-    PeerChannel channel({0.0, 1.0, 1e-3});
+    PeerChannel channel({0.0, 1.5, 1e-3});
     FAIL() << "no error";
   } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "peer channel: 'channel.drop_rate' must be in [0, 1), got 1");
+    EXPECT_STREQ(e.what(), "peer channel: 'channel.drop_rate' must be in [0, 1], got 1.5");
   }
   try {
     PeerChannel channel({-0.1, 0.0, 1e-3});

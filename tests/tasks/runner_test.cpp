@@ -37,7 +37,7 @@ class WalkTask final : public Task {
     TaskResult result;
     const auto steps = params.integer("steps");
     for (std::int64_t i = 0; i < steps; ++i) {
-      x += scale * normal(context.rng);
+      x += scale * normal(context.streams[RngStream::kNoise]);
       context.trace.begin_row(0.01 * static_cast<double>(i));
       context.trace.set(column, x);
       MetricSet cycle;
@@ -70,8 +70,8 @@ TEST(Runner, MetricsJsonHasTheDesignLayoutWithResolvedParams) {
       nlohmann::ordered_json::parse(metrics_json(task.describe(), "plain", 42, params, outcome));
   std::vector<std::string> keys;
   for (const auto& item : json.items()) keys.push_back(item.key());
-  EXPECT_EQ(keys, (std::vector<std::string>{"task", "controller", "seed", "status", "params",
-                                            "metrics", "cycles", "timing", "build"}));
+  EXPECT_EQ(keys, (std::vector<std::string>{"task", "controller", "seed", "status", "plant",
+                                            "params", "metrics", "cycles", "timing", "build"}));
   EXPECT_EQ(json["task"], "walk");
   EXPECT_EQ(json["seed"], 42);
   EXPECT_EQ(json["status"], "ok");
@@ -79,7 +79,10 @@ TEST(Runner, MetricsJsonHasTheDesignLayoutWithResolvedParams) {
   EXPECT_EQ(json["params"]["noise.sigma_m"], 0.1);
   EXPECT_EQ(json["params"]["explode"], false);
   EXPECT_EQ(json["cycles"].size(), 5U);
-  EXPECT_EQ(json["timing"]["physics_steps"], 5);
+  EXPECT_EQ(json["plant"], "analytic");
+  // An analytic plant reports its own steps, never Bullet physics steps.
+  EXPECT_EQ(json["timing"]["plant_steps"], 5);
+  EXPECT_FALSE(json["timing"].contains("physics_steps"));
   EXPECT_EQ(json["timing"]["sim_time_s"], 0.05);
   EXPECT_EQ(json["build"]["version"], "0.1.0");
   for (const char* key : {"git", "compiler", "bullet"}) {
@@ -157,7 +160,7 @@ TEST(Runner, CompareSummarisesPerControllerOverSeeds) {
   EXPECT_DOUBLE_EQ(summaries[1].mean, 100.0);
   EXPECT_EQ(summaries[1].stddev, 0.0);
   const std::string table = compare_table({"plain", "double"}, runs);
-  EXPECT_EQ(table.rfind("| controller | status |       final_x_m |   steps |\n", 0), 0U) << table;
+  EXPECT_EQ(table.rfind("| controller | status |      final_x_m |   steps |\n", 0), 0U) << table;
   EXPECT_NE(table.find("|:-----------|:-------|"), std::string::npos) << table;
   EXPECT_NE(table.find("| plain      | 3/3 ok |"), std::string::npos) << table;
   EXPECT_NE(table.find(" ± "), std::string::npos) << table;

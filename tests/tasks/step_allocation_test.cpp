@@ -2,7 +2,10 @@
 // (tests/support/malloc_counter.hpp), and the count must not change between the first and the
 // last progress report of a run, which a task makes from inside its loop (every 1 % of the ticks).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <filesystem>
+#include <string>
 #include <vector>
 
 #include "malloc_counter.hpp"
@@ -23,10 +26,17 @@ TEST(StepAllocation, TaskLoopsDoNotAllocate) {
       const ParamSet params(task->describe().params);
       std::vector<long> counts;
       counts.reserve(256);  // the recording itself must not allocate
-      const RunOutcome outcome = run_task(*task, controller, params, 1, [&](double fraction) {
+      RunSettings settings;
+      settings.progress = [&](double fraction) {
         if (fraction < 1.0) counts.push_back(counter.count());
-      });
-      ASSERT_EQ(outcome.result.status.to_string(), "ok") << task->describe().name;
+      };
+      // Streamed as `tandem run` does, so the trace buffer's flushes are inside the counted ticks.
+      const std::filesystem::path trace_path =
+          std::filesystem::temp_directory_path() /
+          ("tandem_step_allocation_" + std::to_string(::getpid()) + ".csv");
+      settings.trace_path = trace_path;
+      const RunOutcome outcome = run_task(*task, controller, params, 1, settings);
+      ASSERT_NE(outcome.result.status.kind, StatusKind::kDiverged) << task->describe().name;
       ASSERT_GE(counts.size(), 50U) << task->describe().name;
       EXPECT_EQ(counts.back(), counts.front())
           << task->describe().name << " " << controller << ": " << counts.back() - counts.front()

@@ -26,8 +26,9 @@ nlohmann::json without_timing(const fs::path& path) {
 
 class CmdRunTest : public cli_test::CliTest {};
 
-// Short runs keep the suite fast: 4 s is two periods of the default object.
-const std::string kShort = " --set duration_s=4";
+// Short runs keep the suite fast: 4 s is two periods of the default object, too few for RC to
+// reach the default goal, so the goal is loosened to what two periods of fb+ff give.
+const std::string kShort = " --set duration_s=4 --set goal.force_rms_n=4";
 
 TEST_F(CmdRunTest, ListShowsEveryTaskWithItsControllers) {
   const Result r = run("list");
@@ -138,7 +139,12 @@ TEST_F(CmdRunTest, ScenarioFileErrorsNameFileLineAndColumn) {
             "fb+ff)\n");
   r = run("run moving-contact --scenario missing.toml");
   EXPECT_EQ(r.status, 2);
-  EXPECT_EQ(r.err, "tandem: missing.toml: cannot open scenario file\n");
+  EXPECT_EQ(r.err, "tandem: missing.toml: --scenario expects a TOML file, got no such file\n");
+  // A folder is not a scenario (it used to run as an empty one).
+  fs::create_directories(dir_ / "folder.toml");
+  r = run("run moving-contact --scenario folder.toml");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "tandem: folder.toml: --scenario expects a TOML file, got a folder\n");
   // A good scenario file with a --set on top: the --set wins.
   write("v.toml", "controller = \"fb\"\nduration_s = 4\n[rc]\nepsilon = 0.5\n");
   r = run("run moving-contact --scenario v.toml --set rc.epsilon=0.6 --out v --quiet");
@@ -146,6 +152,66 @@ TEST_F(CmdRunTest, ScenarioFileErrorsNameFileLineAndColumn) {
   const auto json = nlohmann::json::parse(slurp(dir_ / "v" / "metrics.json"));
   EXPECT_EQ(json["controller"], "fb");
   EXPECT_EQ(json["params"]["rc.epsilon"], 0.6);
+}
+
+TEST_F(CmdRunTest, BadSeedsInfinitiesAndRepeatedControllersAreErrors) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"run moving-contact --seed -1",
+       "tandem: --seed: expected an integer in [0, 9223372036854775807], got '-1'\n"},
+      {"run moving-contact --seed 99999999999999999999999",
+       "tandem: --seed: expected an integer in [0, 9223372036854775807], got "
+       "'99999999999999999999999'\n"},
+      {"run moving-contact --seed 1e3",
+       "tandem: --seed: expected an integer in [0, 9223372036854775807], got '1e3'\n"},
+      {"run moving-contact --trace-every 0",
+       "tandem: --trace-every: expected an integer in [1, 1000000000], got '0'\n"},
+      {"run moving-contact --set fb.k=inf",
+       "tandem: --set fb.k=inf: 'fb.k' must be a finite number in [0, inf), got inf\n"},
+      {"run moving-contact --set duration_s=nan",
+       "tandem: --set duration_s=nan: 'duration_s' must be a finite number in (0, 3600], got "
+       "nan\n"},
+      {"compare moving-contact --controllers fb,fb",
+       "tandem: --controllers: 'fb' is listed twice (each controller runs once per seed)\n"},
+      {"compare moving-contact --controllers fb --seeds 0",
+       "tandem: --seeds: expected an integer in [1, 1000000], got '0'\n"},
+  };
+  for (const auto& [command, message] : cases) {
+    const Result r = run(std::string(command) + " --out bad");
+    EXPECT_EQ(r.status, 2) << command;
+    EXPECT_EQ(r.err, message) << command;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "bad")) << "nothing is written for bad input";
+}
+
+// The trace is written as it is produced; --trace-every keeps one row in N, and the metrics do
+// not depend on it (they are accumulated in the loop, not read back from the trace).
+TEST_F(CmdRunTest, TraceEveryDecimatesTheStreamedTraceAndLeavesMetricsAlone) {
+  ASSERT_EQ(run("run moving-contact --out full --quiet" + kShort).status, 0);
+  ASSERT_EQ(run("run moving-contact --out tenth --trace-every 10 --quiet" + kShort).status, 0);
+  const std::string full = slurp(dir_ / "full" / "trace.csv");
+  const std::string tenth = slurp(dir_ / "tenth" / "trace.csv");
+  EXPECT_EQ(std::count(full.begin(), full.end(), '\n'), 4001);
+  EXPECT_EQ(std::count(tenth.begin(), tenth.end(), '\n'), 401);  // ticks 0, 10, ..., 3990
+  // Row k of the decimated trace is row 10 k of the full one.
+  auto lines = [](const std::string& text) {
+    std::vector<std::string> rows;
+    std::size_t begin = 0;
+    for (std::size_t end; (end = text.find('\n', begin)) != std::string::npos; begin = end + 1) {
+      rows.push_back(text.substr(begin, end - begin));
+    }
+    return rows;
+  };
+  const std::vector<std::string> full_rows = lines(full);
+  const std::vector<std::string> tenth_rows = lines(tenth);
+  for (std::size_t k = 0; k < tenth_rows.size(); ++k) {
+    ASSERT_EQ(tenth_rows[k], full_rows[k == 0 ? 0 : 10 * (k - 1) + 1]) << k;
+  }
+  const auto a = nlohmann::json::parse(slurp(dir_ / "full" / "metrics.json"));
+  const auto b = nlohmann::json::parse(slurp(dir_ / "tenth" / "metrics.json"));
+  EXPECT_EQ(a["metrics"], b["metrics"]);
+  EXPECT_EQ(a["cycles"], b["cycles"]);
+  EXPECT_EQ(b["timing"]["trace_rows"], 400);
+  EXPECT_FALSE(fs::exists(dir_ / "tenth" / "trace.csv.partial"));
 }
 
 TEST_F(CmdRunTest, ADivergedRunExitsThree) {

@@ -1,29 +1,31 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <random>
 #include <vector>
 
-#include "tandem/tasks/param.hpp"
-
 namespace tandem {
 
 /// What one arm's (or robot's) controller tells its peer each tick: the state of its coupling
-/// point, in the world frame W.
+/// point C (usually its TCP), in the world frame W.
 struct PeerMessage {
-  double sent_time_s = 0.0;                          ///< Sender's time at sending [s].
-  Eigen::Vector3d p_WC_W = Eigen::Vector3d::Zero();  ///< Coupling point position [m].
-  Eigen::Vector3d v_WC_W = Eigen::Vector3d::Zero();  ///< Coupling point velocity [m/s].
-  Eigen::Vector3d f_C_W = Eigen::Vector3d::Zero();   ///< Force measured at the point [N].
-  double phase_rad = 0.0;                            ///< Sender's DMP phase [rad].
+  std::int64_t sequence = 0;                                 ///< Sender's tick number.
+  double sent_time_s = 0.0;                                  ///< Sender's time at sending [s].
+  Eigen::Vector3d p_WC_W = Eigen::Vector3d::Zero();          ///< Coupling point position [m].
+  Eigen::Quaterniond q_WC = Eigen::Quaterniond::Identity();  ///< Coupling frame orientation.
+  Eigen::Vector3d v_WC_W = Eigen::Vector3d::Zero();          ///< Coupling point velocity [m/s].
+  Eigen::Vector3d w_WC_W = Eigen::Vector3d::Zero();          ///< Angular velocity [rad/s].
+  Eigen::Vector3d f_C_W = Eigen::Vector3d::Zero();           ///< Force the arm exerts at C [N].
+  double phase_rad = 0.0;                                    ///< Sender's DMP phase [rad].
 };
 
 /// Parameters of a one-way peer channel (scenario names `channel.latency_s`,
 /// `channel.drop_rate`).
 struct PeerChannelParams {
   double latency_s = 0.0;  ///< Delay of a message, rounded to whole ticks [s], >= 0.
-  double drop_rate = 0.0;  ///< Probability that a message is lost, in [0, 1).
+  double drop_rate = 0.0;  ///< Probability that a message is lost, in [0, 1].
   double tick_s = 1e-3;    ///< Control period at which messages are sent [s], > 0.
 
   /// Throws InputError naming the field when a value is out of range.
@@ -31,14 +33,6 @@ struct PeerChannelParams {
   /// latency_s / tick_s rounded to the nearest integer.
   int latency_ticks() const;
 };
-
-/// Appends the schema entries `channel.latency_s` ([0, 10] s) and `channel.drop_rate` ([0, 1)) with
-/// the given defaults, for tasks whose controllers talk through peer channels.
-void add_peer_channel_params(std::vector<ParamSpec>& schema, double latency_s = 0.0,
-                             double drop_rate = 0.0);
-
-/// The channel parameters of a resolved set with those entries, at control period `tick_s`.
-PeerChannelParams peer_channel_params(const ParamSet& params, double tick_s);
 
 /// A one-way, fixed-latency, lossy message channel between two controllers, which never call
 /// each other. The sender calls send() once per tick; the receiver then calls receive(), which

@@ -31,20 +31,32 @@ struct RunOutcome {
 /// Throws InputError "unknown controller 'x' for task 't' (known: a, b)" unless `task` has it.
 void check_controller(const TaskDescription& task, std::string_view controller);
 
-/// Runs `task` once with a std::mt19937_64 seeded with `seed`. Checks the controller first. A run
-/// whose status is ok but whose metrics are not finite is reported as `diverged:metrics`.
-RunOutcome run_task(const Task& task, std::string_view controller, const ParamSet& params,
-                    std::uint64_t seed, const ProgressFn& progress = {});
+/// How a run records and what it may share with other runs.
+struct RunSettings {
+  ProgressFn progress;               ///< May be empty.
+  std::filesystem::path trace_path;  ///< Stream the trace there (empty: keep it in memory).
+  std::int64_t trace_every = 1;      ///< Keep one trace row in this many control ticks.
+  AssetCache* assets = nullptr;      ///< The process's asset cache (robots, meshes).
+};
 
-/// metrics.json of one run (DESIGN.md): task, controller, seed, status, params (fully resolved),
-/// metrics, cycles, timing, build. Only the timing block depends on the wall clock.
+/// Runs `task` once with RandomStreams seeded with `seed`. Checks the controller first. A run
+/// whose status is ok but whose metrics are not finite is reported as `diverged:metrics`. With a
+/// trace path, the trace is written as it is produced (bounded memory) and committed by
+/// write_run(); a run that throws leaves no file behind.
+RunOutcome run_task(const Task& task, std::string_view controller, const ParamSet& params,
+                    std::uint64_t seed, const RunSettings& settings = {});
+
+/// metrics.json of one run (DESIGN.md): task, controller, seed, status, plant, params (fully
+/// resolved), metrics, cycles, timing (control ticks; Bullet physics steps, or plant steps of an
+/// analytic plant), build. Only the wall-clock entries of timing vary between identical runs.
 std::string metrics_json(const TaskDescription& task, std::string_view controller,
                          std::uint64_t seed, const ParamSet& params, const RunOutcome& outcome);
 
-/// Writes `dir/metrics.json` and `dir/trace.csv`, each atomically.
+/// Writes `dir/trace.csv` (commits a streamed trace, or writes the in-memory one) and then
+/// `dir/metrics.json`, each atomically.
 void write_run(const std::filesystem::path& dir, const TaskDescription& task,
                std::string_view controller, std::uint64_t seed, const ParamSet& params,
-               const RunOutcome& outcome);
+               RunOutcome& outcome);
 
 /// One run of a comparison.
 struct CompareRun {

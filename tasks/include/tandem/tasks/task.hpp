@@ -9,33 +9,26 @@
 #include <vector>
 
 #include "tandem/core/status.hpp"
+#include "tandem/tasks/episode.hpp"
 #include "tandem/tasks/param.hpp"
+#include "tandem/tasks/random_streams.hpp"
 
 namespace tandem {
 
 class TraceRecorder;
 
-/// Named scalar results in insertion order. Names carry their unit (`force_rms_n`).
-class MetricSet {
- public:
-  /// Sets or replaces a metric.
-  void set(std::string_view name, double value);
-  /// Value of a metric, NaN when absent.
-  double get(std::string_view name) const;
-  bool contains(std::string_view name) const;
-  const std::vector<std::pair<std::string, double>>& entries() const { return entries_; }
-
- private:
-  std::vector<std::pair<std::string, double>> entries_;
-};
-
 /// What one run of a task produced.
 struct TaskResult {
   Status status;
+  Plant plant = Plant::kAnalytic;  ///< What was simulated.
   MetricSet metrics;
   std::vector<MetricSet> cycles;   ///< One entry per learning epoch or period.
   double sim_time_s = 0.0;         ///< Simulated time covered by the run.
-  std::int64_t physics_steps = 0;  ///< Plant integration steps taken.
+  std::int64_t control_ticks = 0;  ///< Control ticks run.
+  std::int64_t physics_steps = 0;  ///< Physics (or plant) integration steps taken.
+
+  /// Copies status, counts and time from the episode loop.
+  void take(const EpisodeStats& stats);
 };
 
 /// What `tandem list` and the parameter resolution know about a task.
@@ -52,12 +45,25 @@ struct TaskDescription {
 /// Called by a task with the fraction of the run done, in [0, 1].
 using ProgressFn = std::function<void(double fraction)>;
 
-/// What the runner hands a task for one run: the only source of randomness (seeded by the
-/// runner), the trace to fill (one row per control tick) and a progress sink (may be empty).
+class AssetCache;
+
+/// A goal on one metric: ok when `metrics[metric] <= bound`, otherwise
+/// `failed:<metric> <value> > <bound> (<param>)`, naming the parameter that sets the bound.
+Status goal_at_most(const MetricSet& metrics, std::string_view metric, double bound,
+                    std::string_view param);
+/// Same with `metrics[metric] >= bound`.
+Status goal_at_least(const MetricSet& metrics, std::string_view metric, double bound,
+                     std::string_view param);
+
+/// What the runner hands a task for one run: the only sources of randomness (named streams seeded
+/// by the runner), the trace to fill (one row per control tick), a progress sink (may be empty)
+/// and the process's cache of immutable assets (robot models, meshes), loaded once and shared by
+/// runs.
 struct TaskContext {
-  std::mt19937_64& rng;
+  RandomStreams& streams;
   TraceRecorder& trace;
   ProgressFn progress;
+  AssetCache* assets = nullptr;
 };
 
 /// One task: builds its plant, its controllers and its metrics from a resolved parameter set.
@@ -71,7 +77,9 @@ class Task {
 
   /// Runs one episode (or one learning run over several periods) with `controller`, which the
   /// caller has checked against describe().controllers, and `params`, resolved against the
-  /// schema. Deterministic given params, controller and the state of `context.rng`.
+  /// schema. Deterministic given params, controller and the seed of `context.streams`. Tasks run
+  /// their episodes through run_episode() (episode.hpp) and declare a goal: a run that misses it
+  /// returns `failed:<reason>`.
   virtual TaskResult run(const ParamSet& params, std::string_view controller,
                          TaskContext& context) const = 0;
 };

@@ -1,0 +1,49 @@
+#pragma once
+
+#include <string>
+
+#include "tandem/engine/ft_noise.hpp"
+#include "tandem/tasks/episode.hpp"
+#include "tandem/tasks/param_binding.hpp"
+#include "tandem/tasks/peer_channel.hpp"
+
+namespace tandem {
+
+/// The rates and solver of a world (`physics.dt_s`, `physics.solver_iterations`,
+/// `control.rate_hz`).
+struct WorldConfig {
+  double physics_dt_s = 1e-3;
+  int solver_iterations = 10;
+  double control_rate_hz = 1000.0;
+
+  /// EpisodeClock::from_rates(physics_dt_s, control_rate_hz).
+  EpisodeClock clock() const { return EpisodeClock::from_rates(physics_dt_s, control_rate_hz); }
+};
+
+/// `physics.dt_s`, `control.rate_hz` and, for Bullet worlds, `physics.solver_iterations`.
+ParamBinding<WorldConfig> world_binding(const WorldConfig& defaults, bool bullet);
+
+/// One arm's Cartesian impedance, `<prefix>.stiffness_n_per_m` (x, y), `..._z_n_per_m`,
+/// rotational stiffness and damping ratios (P3 IV-A: 1000/1000/500 N/m, 100 N m/rad).
+struct ImpedanceConfig {
+  double stiffness_xy_n_per_m = 1000.0;
+  double stiffness_z_n_per_m = 500.0;
+  double stiffness_nm_per_rad = 100.0;
+  double damping_ns_per_m = 60.0;
+  double damping_nms_per_rad = 6.0;
+
+  /// Writes the gains into a command.
+  void apply(ArmCommand& command) const;
+};
+
+ParamBinding<ImpedanceConfig> impedance_binding(const std::string& prefix,
+                                                const ImpedanceConfig& defaults = {});
+
+/// A wrist F/T sensor's noise (`<prefix>.force_std_n`, `.torque_std_nm`, `.dropout`), engine's
+/// FtNoiseParams.
+ParamBinding<FtNoiseParams> ft_noise_binding(const std::string& prefix);
+
+/// `channel.latency_s` and `channel.drop_rate` of the peer channels.
+ParamBinding<PeerChannelParams> channel_binding(double latency_s = 0.0, double drop_rate = 0.0);
+
+}  // namespace tandem

@@ -1,0 +1,183 @@
+#include "tandem/tasks/episode.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "tandem/core/check.hpp"
+#include "tandem/core/format.hpp"
+#include "tandem/core/input_error.hpp"
+#include "tandem/engine/trace_recorder.hpp"
+#include "tandem/tasks/task.hpp"
+
+namespace tandem {
+
+std::string_view plant_name(Plant plant) {
+  switch (plant) {
+    case Plant::kAnalytic:
+      return "analytic";
+    case Plant::kBullet:
+      return "bullet";
+  }
+  return "";
+}
+
+EpisodeClock EpisodeClock::from_rates(double physics_dt_s, double control_rate_hz) {
+  if (!(physics_dt_s > 0.0) || !std::isfinite(physics_dt_s)) {
+    throw InputError("'physics.dt_s' must be in (0, inf), got " + format_double(physics_dt_s));
+  }
+  if (!(control_rate_hz > 0.0) || !std::isfinite(control_rate_hz)) {
+    throw InputError("'control.rate_hz' must be in (0, inf), got " +
+                     format_double(control_rate_hz));
+  }
+  const double ratio = 1.0 / (control_rate_hz * physics_dt_s);
+  const double steps = std::round(ratio);
+  if (steps < 1.0 || std::abs(ratio - steps) > 1e-9 * steps) {
+    throw InputError("'control.rate_hz' = " + format_double(control_rate_hz) +
+                     " must give a whole number of physics steps of 'physics.dt_s' = " +
+                     format_double(physics_dt_s) + " per control tick, got " +
+                     format_double(ratio));
+  }
+  EpisodeClock clock;
+  clock.physics_dt_s = physics_dt_s;
+  clock.steps_per_tick = static_cast<int>(steps);
+  return clock;
+}
+
+std::int64_t EpisodeClock::ticks_in(double duration_s) const {
+  return static_cast<std::int64_t>(std::llround(duration_s / control_dt_s()));
+}
+
+void ArmController::make_message(const ArmObservation& observation, PeerMessage& message) const {
+  message.p_WC_W = observation.X_WTcp.translation();
+  message.q_WC = Eigen::Quaterniond(observation.X_WTcp.linear());
+  message.v_WC_W = observation.V_WTcp_W.head<3>();
+  message.w_WC_W = observation.V_WTcp_W.tail<3>();
+  message.f_C_W = observation.F_env_W.head<3>();
+}
+
+EpisodeStats run_episode(const EpisodeClock& clock, EpisodeWorld& world,
+                         std::span<ArmController* const> controllers,
+                         const PeerChannelParams& channel, const PeerTopology& topology,
+                         EpisodeHooks& hooks, TaskContext& context) {
+  const int arms = world.arms();
+  TANDEM_CHECK(static_cast<int>(controllers.size()) == arms, "one controller per arm");
+  TANDEM_CHECK(static_cast<int>(topology.peer_of.size()) == arms, "one peer entry per arm");
+  TANDEM_CHECK(clock.steps_per_tick >= 1 && clock.ticks >= 0, "a valid episode clock");
+  const auto n = static_cast<std::size_t>(arms);
+  std::vector<ArmObservation> observations(n);
+  std::vector<ArmCommand> commands(n);
+  std::vector<PeerMessage> messages(n);
+  // channels[i] carries the messages of arm peer_of[i] to arm i.
+  PeerChannelParams channel_params = channel;
+  channel_params.tick_s = clock.control_dt_s();
+  std::vector<PeerChannel> channels;
+  channels.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int peer = topology.peer_of[i];
+    TANDEM_CHECK(peer >= -1 && peer < arms && peer != static_cast<int>(i), "a valid peer");
+    channels.emplace_back(channel_params);
+  }
+  // listener_of[i]: the arm that listens to arm i (at most one), or -1.
+  std::vector<int> listener_of(n, -1);
+  for (std::size_t j = 0; j < n; ++j) {
+    const int peer = topology.peer_of[j];
+    if (peer < 0) continue;
+    TANDEM_CHECK(listener_of[static_cast<std::size_t>(peer)] < 0, "one listener per arm");
+    listener_of[static_cast<std::size_t>(peer)] = static_cast<int>(j);
+  }
+  std::mt19937_64& channel_rng = context.streams[RngStream::kChannel];
+  TraceRecorder& trace = context.trace;
+
+  // An in-memory trace gets its rows up front, so recording does not allocate.
+  trace.reserve(static_cast<std::size_t>(clock.ticks / trace.decimation() + 1));
+  EpisodeStats stats;
+  const double dt_s = clock.control_dt_s();
+  const std::int64_t window_ticks =
+      clock.ticks_per_window > 0 ? clock.ticks_per_window : std::max<std::int64_t>(clock.ticks, 1);
+  const std::int64_t progress_every = std::max<std::int64_t>(1, clock.ticks / 100);
+  for (std::int64_t tick = 0; tick < clock.ticks; ++tick) {
+    const double t = static_cast<double>(tick) * dt_s;
+    const int window = static_cast<int>(tick / window_ticks);
+    const double phase =
+        static_cast<double>(tick % window_ticks) / static_cast<double>(window_ticks);
+    for (std::size_t i = 0; i < n; ++i) {
+      ArmObservation& o = observations[i];
+      o.time_s = t;
+      o.tick = tick;
+      o.window = window;
+      o.window_phase = phase;
+      world.observe(static_cast<int>(i), o);
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const int listener = listener_of[i];
+      if (listener < 0) continue;
+      PeerMessage& m = messages[i];
+      controllers[i]->make_message(observations[i], m);
+      m.sequence = tick;
+      m.sent_time_s = t;
+      channels[static_cast<std::size_t>(listener)].send(m, channel_rng);
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const PeerMessage* peer = topology.peer_of[i] >= 0 ? channels[i].receive() : nullptr;
+      controllers[i]->step(observations[i], peer, commands[i]);
+      world.command(static_cast<int>(i), commands[i]);
+    }
+    const bool recording = trace.begin_row(t);
+    stats.control_ticks = tick + 1;
+    Status status = hooks.after_tick(observations[0], recording);
+    if (!status.is_ok()) {
+      stats.status = std::move(status);
+      break;
+    }
+    for (int s = 0; s < clock.steps_per_tick; ++s) {
+      world.step();
+      ++stats.physics_steps;
+      if (!world.status().is_ok()) break;
+    }
+    if (!world.status().is_ok()) {
+      stats.status = world.status();
+      break;
+    }
+    if ((tick + 1) % window_ticks == 0) {
+      hooks.end_window(window);
+      stats.windows = window + 1;
+    }
+    if (context.progress && tick % progress_every == 0) {
+      context.progress(static_cast<double>(tick) / static_cast<double>(clock.ticks));
+    }
+  }
+  if (context.progress) context.progress(1.0);
+  stats.sim_time_s = static_cast<double>(stats.control_ticks) * dt_s;
+  return stats;
+}
+
+WindowMetrics::WindowMetrics(int windows, std::initializer_list<std::string_view> names)
+    : sets_(static_cast<std::size_t>(std::max(windows, 0))) {
+  for (MetricSet& set : sets_) {
+    for (const std::string_view name : names) set.set(name, std::nan(""));
+  }
+}
+
+MetricSet& WindowMetrics::operator[](int window) {
+  TANDEM_CHECK(window >= 0 && static_cast<std::size_t>(window) < sets_.size(), "a window index");
+  return sets_[static_cast<std::size_t>(window)];
+}
+
+std::vector<MetricSet> WindowMetrics::take(int windows) {
+  sets_.resize(std::min(sets_.size(), static_cast<std::size_t>(std::max(windows, 0))));
+  return std::move(sets_);
+}
+
+void WindowStats::add(double value) {
+  sum += value;
+  squares += value * value;
+  max_abs = std::max(max_abs, std::abs(value));
+  ++count;
+}
+
+double WindowStats::rms() const {
+  return count > 0 ? std::sqrt(squares / static_cast<double>(count)) : 0.0;
+}
+
+}  // namespace tandem
