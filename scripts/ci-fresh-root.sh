@@ -136,6 +136,12 @@ case "$work/" in "$top"/*) on_host "the temporary folder $work is inside the clo
 root=$work/root
 start_s=$(date +%s)
 
+# Mounting is tried before the few minutes of debootstrap (a container may refuse it).
+mkdir "$work/probe"
+mount -t proc proc "$work/probe" 2>/dev/null || on_host "cannot mount /proc, no CAP_SYS_ADMIN?"
+umount "$work/probe"
+rmdir "$work/probe"
+
 say "debootstrap --variant=minbase $suite into $root from $mirror"
 if ! debootstrap --variant=minbase "$suite" "$root" "$mirror" >"$work/debootstrap.log" 2>&1; then
   tail -n 15 "$work/debootstrap.log" | sed 's/^/  debootstrap: /'
