@@ -12,6 +12,6 @@ add_library(tandem_robots STATIC
 add_library(tandem::robots ALIAS tandem_robots)
 target_include_directories(tandem_robots PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tandem_robots
-  PUBLIC tandem::engine tandem::primitives Eigen3::Eigen
+  PUBLIC tandem::core tandem::engine tandem::primitives Eigen3::Eigen
   PRIVATE tomlplusplus::tomlplusplus)
 tandem_target_defaults(tandem_robots)

@@ -81,14 +81,14 @@ void gravity_armar3(benchmark::State& state) {
   Eigen::VectorXd tau(model.num_dofs());
   const Eigen::Vector3d g(0.0, 0.0, -9.81);
   for (auto _ : state) {
-    gravity_torques(model, data, g, tau);
+    gravity_torques(model, data, Eigen::Isometry3d::Identity(), g, tau);
     benchmark::DoNotOptimize(tau.data());
     benchmark::ClobberMemory();
   }
 }
 BENCHMARK(gravity_armar3)->Name("kinematics/gravity_armar3");
 
-// One control tick of the LWR impedance law: FK, Jacobian, gravity, wrench, J^T F.
+// The LWR impedance law: FK, Jacobian, wrench, J^T F.
 void impedance_lwr(benchmark::State& state) {
   const RobotModel model = load_robot_model(kLwr);
   RobotData data(model);
@@ -100,7 +100,8 @@ void impedance_lwr(benchmark::State& state) {
   const CartesianImpedanceParams params;
   Eigen::VectorXd tau(7);
   for (auto _ : state) {
-    cartesian_impedance_torques(model, data, chain, q, qdot, target, params, tau);
+    cartesian_impedance_torques(model, data, chain, Eigen::Isometry3d::Identity(), q, qdot, target,
+                                params, tau);
     benchmark::DoNotOptimize(tau.data());
     benchmark::ClobberMemory();
   }

@@ -1,9 +1,10 @@
 #include "tandem/robots/cartesian_impedance.hpp"
 
+#include <cmath>
 #include <string>
 
+#include "tandem/core/format.hpp"
 #include "tandem/core/input_error.hpp"
-#include "tandem/robots/gravity.hpp"
 #include "tandem/robots/kinematics.hpp"
 
 namespace tandem {
@@ -23,18 +24,17 @@ void CartesianImpedanceParams::validate() const {
   check_gains(stiffness_nm_per_rad, "stiffness_nm_per_rad");
   check_gains(damping_ns_per_m, "damping_ns_per_m");
   check_gains(damping_nms_per_rad, "damping_nms_per_rad");
-  if (!(joint_damping >= 0.0) || !gravity_W_m_per_s2.allFinite()) {
-    throw InputError(
-        "CartesianImpedanceParams: 'joint_damping' must be >= 0 and gravity finite, got " +
-        std::to_string(joint_damping));
+  if (!(joint_damping >= 0.0) || !std::isfinite(joint_damping)) {
+    throw InputError("CartesianImpedanceParams: 'joint_damping' must be finite and >= 0, got " +
+                     format_double(joint_damping));
   }
 }
 
 void cartesian_impedance_torques(const RobotModel& model, RobotData& data,
-                                 const KinematicChain& chain,
+                                 const KinematicChain& chain, const Eigen::Isometry3d& X_WB,
                                  const Eigen::Ref<const Eigen::VectorXd>& q,
                                  const Eigen::Ref<const Eigen::VectorXd>& qdot,
-                                 const CartesianTarget& target,
+                                 const CartesianTarget& target_W,
                                  const CartesianImpedanceParams& params,
                                  Eigen::Ref<Eigen::VectorXd> tau) {
   if (qdot.size() != model.num_dofs() || tau.size() != model.num_dofs()) {
@@ -45,41 +45,37 @@ void cartesian_impedance_torques(const RobotModel& model, RobotData& data,
   }
   forward_kinematics(model, data, q);
   const int n = chain.num_dofs();
-  auto J = data.J.leftCols(n);
-  chain_jacobian(model, data, chain, J);
+  auto J_B = data.J.leftCols(n);
+  chain_jacobian(model, data, chain, J_B);
 
-  Vector6d V_W = Vector6d::Zero();
+  // Everything is computed in B; the gains act in the axes of G (W or T).
+  const Eigen::Matrix3d R_BW = X_WB.linear().transpose();
+  const Eigen::Matrix3d R_BT = R_BW * target_W.X_WT.linear();
+  const Eigen::Vector3d p_BT = R_BW * (target_W.X_WT.translation() - X_WB.translation());
+  Vector6d V_B = Vector6d::Zero();
   for (int k = 0; k < n; ++k) {
-    V_W += J.col(k) * qdot[chain.dofs[static_cast<std::size_t>(k)]];
+    V_B += J_B.col(k) * qdot[chain.dofs[static_cast<std::size_t>(k)].value];
   }
-  const auto tip = static_cast<std::size_t>(chain.tip_link);
-  const Eigen::Vector3d dp_W = target.X_WT.translation() - data.p_WL[tip];
-  const Eigen::Vector3d dr_W = rotation_error_W(data.R_WL[tip], target.X_WT.linear());
-  const Vector6d dV_W = target.V_WT - V_W;
+  const auto tip = static_cast<std::size_t>(chain.tip_link.value);
+  const Eigen::Vector3d dp_B = p_BT - data.p_BL[tip];
+  const Eigen::Vector3d dr_B = rotation_error(data.R_BL[tip], R_BT);
+  const Eigen::Vector3d dv_B = R_BW * target_W.V_WT_W.head<3>() - V_B.head<3>();
+  const Eigen::Vector3d dw_B = R_BW * target_W.V_WT_W.tail<3>() - V_B.tail<3>();
 
-  Vector6d F_W = target.F_W;
-  if (params.frame == ImpedanceFrame::kWorld) {
-    F_W.head<3>() += params.stiffness_n_per_m.cwiseProduct(dp_W) +
-                     params.damping_ns_per_m.cwiseProduct(dV_W.head<3>());
-    F_W.tail<3>() += params.stiffness_nm_per_rad.cwiseProduct(dr_W) +
-                     params.damping_nms_per_rad.cwiseProduct(dV_W.tail<3>());
-  } else {
-    const Eigen::Matrix3d R_WT = target.X_WT.linear();
-    const Eigen::Matrix3d R_TW = R_WT.transpose();
-    F_W.head<3>() += R_WT * (params.stiffness_n_per_m.cwiseProduct(R_TW * dp_W) +
-                             params.damping_ns_per_m.cwiseProduct(R_TW * dV_W.head<3>()));
-    F_W.tail<3>() += R_WT * (params.stiffness_nm_per_rad.cwiseProduct(R_TW * dr_W) +
-                             params.damping_nms_per_rad.cwiseProduct(R_TW * dV_W.tail<3>()));
-  }
+  const Eigen::Matrix3d& R_BG = params.frame == ImpedanceFrame::kWorld ? R_BW : R_BT;
+  const Eigen::Matrix3d R_GB = R_BG.transpose();
+  Vector6d F_B;
+  F_B.head<3>() = R_BG * (params.stiffness_n_per_m.cwiseProduct(R_GB * dp_B) +
+                          params.damping_ns_per_m.cwiseProduct(R_GB * dv_B)) +
+                  R_BW * target_W.F_W.head<3>();
+  F_B.tail<3>() = R_BG * (params.stiffness_nm_per_rad.cwiseProduct(R_GB * dr_B) +
+                          params.damping_nms_per_rad.cwiseProduct(R_GB * dw_B)) +
+                  R_BW * target_W.F_W.tail<3>();
 
-  if (params.gravity_compensation) {
-    gravity_torques(model, data, params.gravity_W_m_per_s2, tau);
-  } else {
-    tau.setZero();
-  }
+  tau.setZero();
   for (int k = 0; k < n; ++k) {
-    const int dof = chain.dofs[static_cast<std::size_t>(k)];
-    tau[dof] += J.col(k).dot(F_W) - params.joint_damping * qdot[dof];
+    const int dof = chain.dofs[static_cast<std::size_t>(k)].value;
+    tau[dof] = J_B.col(k).dot(F_B) - params.joint_damping * qdot[dof];
   }
 }
 

@@ -73,17 +73,17 @@ void IkParams::validate(const KinematicChain& chain) const {
 namespace {
 
 struct PoseError {
-  Eigen::Matrix<double, 6, 1> e;
+  Vector6d e;
   double position_m = 0.0;
   double orientation_rad = 0.0;
 };
 
 PoseError pose_error(const RobotData& data, const KinematicChain& chain,
-                     const Eigen::Isometry3d& X_WTarget) {
-  const auto tip = static_cast<std::size_t>(chain.tip_link);
+                     const Eigen::Isometry3d& X_BTarget) {
+  const auto tip = static_cast<std::size_t>(chain.tip_link.value);
   PoseError out;
-  out.e.head<3>() = X_WTarget.translation() - data.p_WL[tip];
-  out.e.tail<3>() = rotation_error_W(data.R_WL[tip], X_WTarget.linear());
+  out.e.head<3>() = X_BTarget.translation() - data.p_BL[tip];
+  out.e.tail<3>() = rotation_error(data.R_BL[tip], X_BTarget.linear());
   out.position_m = out.e.head<3>().norm();
   out.orientation_rad = out.e.tail<3>().norm();
   return out;
@@ -92,7 +92,7 @@ PoseError pose_error(const RobotData& data, const KinematicChain& chain,
 }  // namespace
 
 IkResult solve_ik(const RobotModel& model, RobotData& data, const KinematicChain& chain,
-                  const Eigen::Isometry3d& X_WTarget, const IkParams& params,
+                  const Eigen::Isometry3d& X_BTarget, const IkParams& params,
                   Eigen::Ref<Eigen::VectorXd> q) {
   params.validate(chain);
   const int n = chain.num_dofs();
@@ -104,7 +104,7 @@ IkResult solve_ik(const RobotModel& model, RobotData& data, const KinematicChain
   const Eigen::VectorXd& lower = model.lower_limits();
   const Eigen::VectorXd& upper = model.upper_limits();
   for (int k = 0; k < n; ++k) {
-    const int dof = chain.dofs[static_cast<std::size_t>(k)];
+    const int dof = chain.dofs[static_cast<std::size_t>(k)].value;
     q[dof] = std::clamp(q[dof], lower[dof], upper[dof]);
   }
 
@@ -112,7 +112,7 @@ IkResult solve_ik(const RobotModel& model, RobotData& data, const KinematicChain
     return err.position_m + (params.orientation ? err.orientation_rad : 0.0);
   };
   forward_kinematics(model, data, q, chain);
-  PoseError err = pose_error(data, chain, X_WTarget);
+  PoseError err = pose_error(data, chain, X_BTarget);
   Eigen::VectorXd best_q = q;
   PoseError best = err;
   IkResult result;
@@ -134,7 +134,7 @@ IkResult solve_ik(const RobotModel& model, RobotData& data, const KinematicChain
                                      dq);
       bool changed = false;
       for (int k = 0; k < n; ++k) {
-        const int dof = chain.dofs[static_cast<std::size_t>(k)];
+        const int dof = chain.dofs[static_cast<std::size_t>(k)].value;
         const bool at_lower = q[dof] <= lower[dof] && dq[k] < 0.0;
         const bool at_upper = q[dof] >= upper[dof] && dq[k] > 0.0;
         if ((at_lower || at_upper) && std::isfinite(weights[k])) {
@@ -151,11 +151,11 @@ IkResult solve_ik(const RobotModel& model, RobotData& data, const KinematicChain
       dq *= params.max_step / largest;
     }
     for (int k = 0; k < n; ++k) {
-      const int dof = chain.dofs[static_cast<std::size_t>(k)];
+      const int dof = chain.dofs[static_cast<std::size_t>(k)].value;
       q[dof] = std::clamp(q[dof] + dq[k], lower[dof], upper[dof]);
     }
     forward_kinematics(model, data, q, chain);
-    err = pose_error(data, chain, X_WTarget);
+    err = pose_error(data, chain, X_BTarget);
     if (score(err) < score(best)) {
       best = err;
       best_q = q;
@@ -178,8 +178,7 @@ IkResult solve_ik(const RobotModel& model, RobotData& data, const KinematicChain
 Eigen::VectorXd report_ik_weights(const RobotModel& model, const KinematicChain& chain) {
   Eigen::VectorXd weights(chain.num_dofs());
   for (int k = 0; k < chain.num_dofs(); ++k) {
-    const std::string& name =
-        model.dofs()[static_cast<std::size_t>(chain.dofs[static_cast<std::size_t>(k)])].joint_name;
+    const std::string& name = model.dof(chain.dofs[static_cast<std::size_t>(k)]).joint_name;
     if (name.rfind("platform_", 0) == 0) {
       weights[k] = 100.0;
     } else if (name.rfind("hip_", 0) == 0) {

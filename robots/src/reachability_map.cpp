@@ -9,8 +9,8 @@
 #include <numbers>
 #include <string>
 
-#include "tandem/engine/atomic_file.hpp"
 #include "tandem/core/input_error.hpp"
+#include "tandem/engine/atomic_file.hpp"
 #include "tandem/robots/kinematics.hpp"
 #include "tandem/robots/robot_data.hpp"
 
@@ -240,11 +240,11 @@ ReachabilityMap build_reachability_map(const RobotModel& model, const KinematicC
                      std::to_string(model.num_dofs()) + " dofs, got q_rest of size " +
                      std::to_string(q_rest.size()));
   }
-  for (int dof : chain.dofs) {
+  for (const DofIndex d : chain.dofs) {
+    const int dof = d.value;
     if (!std::isfinite(model.lower_limits()[dof]) || !std::isfinite(model.upper_limits()[dof])) {
       throw InputError("build_reachability_map: chain '" + chain.name + "' dof '" +
-                       model.dofs()[static_cast<std::size_t>(dof)].joint_name +
-                       "' has no finite limits to sample");
+                       model.dof(d).joint_name + "' has no finite limits to sample");
     }
   }
   ReachabilityMap map(grid, chain.name, model.link(chain.root_link).name, model.fingerprint(),
@@ -253,18 +253,19 @@ ReachabilityMap build_reachability_map(const RobotModel& model, const KinematicC
   Eigen::VectorXd q = q_rest;
   Matrix6Xd J(6, chain.num_dofs());
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  const auto root = static_cast<std::size_t>(chain.root_link);
-  const auto tip = static_cast<std::size_t>(chain.tip_link);
+  const auto root = static_cast<std::size_t>(chain.root_link.value);
+  const auto tip = static_cast<std::size_t>(chain.tip_link.value);
   for (std::uint64_t s = 0; s < num_samples; ++s) {
-    for (int dof : chain.dofs) {
+    for (const DofIndex d : chain.dofs) {
+      const int dof = d.value;
       const double lo = model.lower_limits()[dof];
       const double hi = model.upper_limits()[dof];
       q[dof] = lo + (hi - lo) * unit(rng);
     }
     forward_kinematics(model, data, q, chain);
     chain_jacobian(model, data, chain, J);
-    // The Jacobian is in W; manipulability is invariant to the frame's rotation.
-    const Eigen::Vector3d p_R = data.R_WL[root].transpose() * (data.p_WL[tip] - data.p_WL[root]);
+    // The Jacobian is in B; manipulability is invariant to the frame's rotation.
+    const Eigen::Vector3d p_R = data.R_BL[root].transpose() * (data.p_BL[tip] - data.p_BL[root]);
     map.add_sample(p_R, manipulability_index(J));
   }
   return map;

@@ -3,10 +3,10 @@
 namespace tandem {
 
 RobotData::RobotData(const RobotModel& model)
-    : R_WL(static_cast<std::size_t>(model.num_links()), Eigen::Matrix3d::Identity()),
-      p_WL(static_cast<std::size_t>(model.num_links()), Eigen::Vector3d::Zero()),
+    : R_BL(static_cast<std::size_t>(model.num_links()), Eigen::Matrix3d::Identity()),
+      p_BL(static_cast<std::size_t>(model.num_links()), Eigen::Vector3d::Zero()),
       subtree_mass_kg(static_cast<std::size_t>(model.num_links()), 0.0),
-      subtree_moment_W(static_cast<std::size_t>(model.num_links()), Eigen::Vector3d::Zero()),
+      subtree_moment_B(static_cast<std::size_t>(model.num_links()), Eigen::Vector3d::Zero()),
       J(Matrix6Xd::Zero(6, model.num_dofs())),
       tau(Eigen::VectorXd::Zero(model.num_dofs())) {}
 

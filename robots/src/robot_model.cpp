@@ -9,6 +9,7 @@
 #include <limits>
 #include <sstream>
 
+#include "tandem/core/check.hpp"
 #include "tandem/core/input_error.hpp"
 
 namespace tandem {
@@ -89,7 +90,7 @@ RobotModel::RobotModel(const UrdfModel& urdf, const std::vector<ChainSpec>& chai
     }
     const UrdfJoint& joint = urdf.joints[static_cast<std::size_t>(l - 1)];
     assert(joint.child_link == l && joint.parent_link < l);
-    out.parent = joint.parent_link;
+    out.parent = LinkIndex(joint.parent_link);
     out.joint_name = joint.name;
     out.joint_type = joint.type;
     out.R_PJ = joint.X_PJ.rotation();
@@ -103,11 +104,11 @@ RobotModel::RobotModel(const UrdfModel& urdf, const std::vector<ChainSpec>& chai
       }
     }
     if (joint.type != JointType::kFixed) {
-      out.dof = static_cast<int>(dofs_.size());
+      out.dof = DofIndex(static_cast<int>(dofs_.size()));
       RobotDof dof;
       dof.joint_name = joint.name;
       dof.type = joint.type;
-      dof.link = l;
+      dof.link = LinkIndex(l);
       dof.lower = joint.has_limits ? joint.lower : -std::numeric_limits<double>::infinity();
       dof.upper = joint.has_limits ? joint.upper : std::numeric_limits<double>::infinity();
       dof.velocity_limit = joint.velocity;
@@ -126,7 +127,7 @@ RobotModel::RobotModel(const UrdfModel& urdf, const std::vector<ChainSpec>& chai
   hash.add(name_);
   for (const RobotLink& l : links_) {
     hash.add(l.name);
-    hash.add(l.parent);
+    hash.add(l.parent.value);
     hash.add(static_cast<int>(l.joint_type));
     hash.add(l.R_PJ);
     hash.add(l.p_PJ);
@@ -146,22 +147,32 @@ RobotModel::RobotModel(const UrdfModel& urdf, const std::vector<ChainSpec>& chai
   }
 }
 
-int RobotModel::link_index(std::string_view link_name) const {
-  for (std::size_t i = 0; i < links_.size(); ++i) {
-    if (links_[i].name == link_name) {
-      return static_cast<int>(i);
-    }
-  }
-  return -1;
+const RobotLink& RobotModel::link(LinkIndex index) const {
+  TANDEM_CHECK(index.valid() && index.value < num_links(), "link of this robot model");
+  return links_[static_cast<std::size_t>(index.value)];
 }
 
-int RobotModel::dof_index(std::string_view joint_name) const {
-  for (std::size_t i = 0; i < dofs_.size(); ++i) {
-    if (dofs_[i].joint_name == joint_name) {
-      return static_cast<int>(i);
+const RobotDof& RobotModel::dof(DofIndex index) const {
+  TANDEM_CHECK(index.valid() && index.value < num_dofs(), "dof of this robot model");
+  return dofs_[static_cast<std::size_t>(index.value)];
+}
+
+LinkIndex RobotModel::link_index(std::string_view link_name) const {
+  for (std::size_t i = 0; i < links_.size(); ++i) {
+    if (links_[i].name == link_name) {
+      return LinkIndex(static_cast<int>(i));
     }
   }
-  return -1;
+  return LinkIndex();
+}
+
+DofIndex RobotModel::dof_index(std::string_view joint_name) const {
+  for (std::size_t i = 0; i < dofs_.size(); ++i) {
+    if (dofs_[i].joint_name == joint_name) {
+      return DofIndex(static_cast<int>(i));
+    }
+  }
+  return DofIndex();
 }
 
 const KinematicChain* RobotModel::find_chain(std::string_view chain_name) const {
@@ -192,27 +203,27 @@ KinematicChain RobotModel::make_chain(const ChainSpec& spec) const {
   chain.name = spec.name;
   chain.root_link = link_index(spec.root);
   chain.tip_link = link_index(spec.tip);
-  if (chain.root_link < 0) {
+  if (!chain.root_link.valid()) {
     fail(where, what + "root link '" + spec.root + "' is not a link of robot '" + name_ + "'");
   }
-  if (chain.tip_link < 0) {
+  if (!chain.tip_link.valid()) {
     fail(where, what + "tip link '" + spec.tip + "' is not a link of robot '" + name_ + "'");
   }
   // Ancestors of the tip, tip first.
-  std::vector<int> up;
+  std::vector<LinkIndex> up;
   bool root_found = chain.root_link == chain.tip_link;
-  for (int l = chain.tip_link; l > 0; l = links_[static_cast<std::size_t>(l)].parent) {
+  for (LinkIndex l = chain.tip_link; l.value > 0; l = link(l).parent) {
     up.push_back(l);
   }
-  std::vector<int> chain_links;  // links strictly below the root, up to the tip, tip first
-  for (int l : up) {
+  std::vector<LinkIndex> chain_links;  // links strictly below the root, up to the tip, tip first
+  for (const LinkIndex l : up) {
     if (l == chain.root_link) {
       root_found = true;
       break;
     }
     chain_links.push_back(l);
   }
-  if (chain.root_link == 0) {
+  if (chain.root_link.value == 0) {
     root_found = true;
   }
   if (!root_found) {
@@ -221,23 +232,23 @@ KinematicChain RobotModel::make_chain(const ChainSpec& spec) const {
   }
   chain.path_links.assign(up.rbegin(), up.rend());
   for (const std::string& locked : spec.locked) {
-    const int dof = dof_index(locked);
+    const DofIndex dof_of_joint = dof_index(locked);
     const bool on_path =
-        dof >= 0 && std::find(chain_links.begin(), chain_links.end(),
-                              dofs_[static_cast<std::size_t>(dof)].link) != chain_links.end();
+        dof_of_joint.valid() && std::find(chain_links.begin(), chain_links.end(),
+                                          dof(dof_of_joint).link) != chain_links.end();
     if (!on_path) {
       fail(where, what + "locked joint '" + locked + "' is not a movable joint between '" +
                       spec.root + "' and '" + spec.tip + "'");
     }
-    chain.locked_dofs.push_back(dof);
+    chain.locked_dofs.push_back(dof_of_joint);
   }
   for (auto it = chain_links.rbegin(); it != chain_links.rend(); ++it) {
-    const int dof = links_[static_cast<std::size_t>(*it)].dof;
-    if (dof < 0 || std::find(chain.locked_dofs.begin(), chain.locked_dofs.end(), dof) !=
-                       chain.locked_dofs.end()) {
+    const DofIndex moved = link(*it).dof;
+    if (!moved.valid() || std::find(chain.locked_dofs.begin(), chain.locked_dofs.end(), moved) !=
+                              chain.locked_dofs.end()) {
       continue;
     }
-    chain.dofs.push_back(dof);
+    chain.dofs.push_back(moved);
     chain.dof_links.push_back(*it);
   }
   if (chain.dofs.empty()) {

@@ -38,7 +38,7 @@ void inspect_model(const std::string& file) {
   std::printf("total_mass_kg: %.6g\n", model.total_mass_kg());
   std::printf("links: %d\n", model.num_links());
   for (const RobotLink& link : model.links()) {
-    if (link.parent < 0) {
+    if (!link.parent.valid()) {
       std::printf("  %-24s root, mass %.6g kg\n", link.name.c_str(), link.mass_kg);
       continue;
     }
@@ -68,13 +68,13 @@ void inspect_model(const std::string& file) {
     std::printf("  %s: %s -> %s, %d dofs:", chain.name.c_str(),
                 model.link(chain.root_link).name.c_str(), model.link(chain.tip_link).name.c_str(),
                 chain.num_dofs());
-    for (int dof : chain.dofs) {
-      std::printf(" %s", model.dofs()[static_cast<std::size_t>(dof)].joint_name.c_str());
+    for (const DofIndex dof : chain.dofs) {
+      std::printf(" %s", model.dof(dof).joint_name.c_str());
     }
     if (!chain.locked_dofs.empty()) {
       std::printf("; locked:");
-      for (int dof : chain.locked_dofs) {
-        std::printf(" %s", model.dofs()[static_cast<std::size_t>(dof)].joint_name.c_str());
+      for (const DofIndex dof : chain.locked_dofs) {
+        std::printf(" %s", model.dof(dof).joint_name.c_str());
       }
     }
     std::printf("\n");

@@ -1,6 +1,6 @@
 // The kinematic model against Bullet: the same URDF loaded into a btMultiBody (engine World)
-// must give the same link frames, and the Cartesian impedance law must press on a table with the
-// force that its stiffness and set-point predict.
+// must give the same link frames, for robots standing anywhere in W, and the Cartesian impedance
+// law must press on a table with the force that its stiffness and set-point predict.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -29,12 +29,30 @@ std::string as_text(double value) {
   return out.str();
 }
 
+Eigen::Isometry3d pose(const Eigen::Matrix3d& R, const Eigen::Vector3d& p) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = R;
+  X.translation() = p;
+  return X;
+}
+
+Eigen::Matrix3d rot(double angle_rad, const Eigen::Vector3d& axis) {
+  return Eigen::AngleAxisd(angle_rad, axis).matrix();
+}
+
+// Not the identity on any axis: turned about z and tilted about x, and off the origin.
+Eigen::Isometry3d tilted_base() {
+  return pose(rot(2.1, Eigen::Vector3d::UnitZ()) * rot(0.35, Eigen::Vector3d::UnitX()),
+              Eigen::Vector3d(0.8, -1.3, 0.4));
+}
+
 void expect_fk_equals_bullet(const std::filesystem::path& urdf_path, std::uint64_t seed) {
   const UrdfModel urdf = load_urdf(urdf_path);
   const RobotModel model(urdf);
   RobotData data(model);
   World world;
-  const MultiBodyHandle handle = world.add_multibody(urdf, Eigen::Isometry3d::Identity(), true);
+  const Eigen::Isometry3d X_WB = tilted_base();
+  const MultiBodyHandle handle = world.add_multibody(urdf, X_WB, true);
   MultiBody& body = world.multibody(handle);
   ASSERT_EQ(body.num_dofs(), model.num_dofs());
   std::mt19937_64 rng(seed);
@@ -53,8 +71,10 @@ void expect_fk_equals_bullet(const std::filesystem::path& urdf_path, std::uint64
     for (int l = 0; l < model.num_links(); ++l) {
       // Both are double-precision products of the same ~20 transforms; Bullet goes through
       // centre-of-mass frames, which adds a few roundings: agreement ~1e-15, asserted at 1e-9.
-      const Eigen::Matrix4d diff = body.link_pose(l).matrix() - link_pose(data, l).matrix();
-      EXPECT_LT(diff.cwiseAbs().maxCoeff(), 1e-9) << model.link(l).name;
+      const LinkIndex link(l);  // the engine's MultiBody counts links with plain ints
+      const Eigen::Matrix4d diff =
+          body.link_pose(l).matrix() - link_pose_W(data, X_WB, link).matrix();
+      EXPECT_LT(diff.cwiseAbs().maxCoeff(), 1e-9) << model.link(link).name;
       max_difference = std::max(max_difference, diff.cwiseAbs().maxCoeff());
     }
   }
@@ -69,13 +89,15 @@ TEST(BulletConsistency, ForwardKinematicsEqualsBulletLinkTransforms) {
 
 // Gravity compensation from the model holds Bullet's robot still: with tau = g(q) applied every
 // step the joints stay where they started (any mismatch in masses, centres of mass or frames
-// would accelerate them at ~1 rad/s^2 and move them by ~0.5 rad in the 1 s simulated).
-void expect_gravity_compensation_holds(const std::filesystem::path& urdf_path) {
+// would accelerate them at ~1 rad/s^2 and move them by ~0.5 rad in the 1 s simulated). On a
+// tilted base, gravity reaches the joints only through X_WB.
+void expect_gravity_compensation_holds(const std::filesystem::path& urdf_path,
+                                       const Eigen::Isometry3d& X_WB) {
   const UrdfModel urdf = load_urdf(urdf_path);
   const RobotModel model(urdf);
   RobotData data(model);
   World world;
-  MultiBody& body = world.multibody(world.add_multibody(urdf, Eigen::Isometry3d::Identity(), true));
+  MultiBody& body = world.multibody(world.add_multibody(urdf, X_WB, true));
   Eigen::VectorXd q0 = model.neutral_configuration();
   for (int k = 0; k < model.num_dofs(); ++k) {
     const double lo = std::max(model.lower_limits()[k], -1.0);
@@ -88,7 +110,7 @@ void expect_gravity_compensation_holds(const std::filesystem::path& urdf_path) {
   for (int step = 0; step < 1000; ++step) {
     body.joint_positions(q);
     forward_kinematics(model, data, q);
-    gravity_torques(model, data, world.params().gravity_W, tau);
+    gravity_torques(model, data, X_WB, world.params().gravity_W, tau);
     body.add_joint_torques(tau);
     ASSERT_TRUE(world.step()) << world.status();
   }
@@ -98,8 +120,11 @@ void expect_gravity_compensation_holds(const std::filesystem::path& urdf_path) {
 }
 
 TEST(BulletConsistency, GravityCompensationHoldsTheRobotStill) {
-  expect_gravity_compensation_holds(kSource / "robots/lwr/lwr.urdf");
-  expect_gravity_compensation_holds(kSource / "robots/armar3/armar3.urdf");
+  expect_gravity_compensation_holds(kSource / "robots/lwr/lwr.urdf", Eigen::Isometry3d::Identity());
+  expect_gravity_compensation_holds(kSource / "robots/armar3/armar3.urdf",
+                                    Eigen::Isometry3d::Identity());
+  expect_gravity_compensation_holds(kSource / "robots/lwr/lwr.urdf", tilted_base());
+  expect_gravity_compensation_holds(kSource / "robots/armar3/armar3.urdf", tilted_base());
 }
 
 // An impedance-controlled LWR pushes its pad into a rigid table with the set-point 30 mm below
@@ -121,7 +146,7 @@ TEST(BulletConsistency, ImpedanceLwrPressingOnTableSettlesAtPredictedForce) {
   // Start hovering 4 cm above the table (IK from a bent arm).
   Eigen::VectorXd q = Eigen::VectorXd::Zero(7);
   q << 0.0, 0.6, 0.0, -1.4, 0.0, 1.0, 0.0;
-  const IkResult ik = solve_ik(model, data, chain, X_WTarget, IkParams{}, q);
+  const IkResult ik = solve_ik(model, data, chain, X_WTarget, IkParams{}, q);  // base at W
   ASSERT_EQ(ik.status, IkStatus::kConverged);
 
   WorldParams world_params;
@@ -133,7 +158,7 @@ TEST(BulletConsistency, ImpedanceLwrPressingOnTableSettlesAtPredictedForce) {
   world.add_box("table", Eigen::Vector3d(0.5, 0.6, table_top_z), 0.0, X_WTable);
   MultiBody& body = world.multibody(robot);
   body.set_joint_positions(q);
-  const int pad = model.link_index("lwr_pad");
+  const int pad = model.link_index("lwr_pad").value;
   const SensorHandle sensor = world.add_ft_sensor(robot, pad, Eigen::Isometry3d::Identity());
 
   CartesianImpedanceParams params;
@@ -142,18 +167,20 @@ TEST(BulletConsistency, ImpedanceLwrPressingOnTableSettlesAtPredictedForce) {
   params.damping_ns_per_m = Eigen::Vector3d::Constant(80.0);
   params.damping_nms_per_rad = Eigen::Vector3d::Constant(4.0);
   params.joint_damping = 0.5;
-  params.gravity_W_m_per_s2 = world.params().gravity_W;
+  const Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
   CartesianTarget target;
   target.X_WT = X_WTarget;
   target.X_WT.translation().z() = table_top_z - depth_m;
 
   Eigen::VectorXd qdot(7);
   Eigen::VectorXd tau(7);
+  Eigen::VectorXd tau_gravity(7);
   for (int step = 0; step < 4000; ++step) {
     body.joint_positions(q);
     body.joint_velocities(qdot);
-    cartesian_impedance_torques(model, data, chain, q, qdot, target, params, tau);
-    body.add_joint_torques(tau);
+    cartesian_impedance_torques(model, data, chain, X_WB, q, qdot, target, params, tau);
+    gravity_torques(model, data, X_WB, world.params().gravity_W, tau_gravity);
+    body.add_joint_torques(tau + tau_gravity);
     ASSERT_TRUE(world.step()) << world.status();
   }
   const Wrench& F_S = world.sensor_wrench(sensor);
@@ -163,7 +190,7 @@ TEST(BulletConsistency, ImpedanceLwrPressingOnTableSettlesAtPredictedForce) {
   EXPECT_NEAR(F_W.z(), predicted_n, 0.02 * predicted_n) << F_W.transpose();
   // At rest the pad lies on the table top (rigid contact: sub-millimetre penetration).
   forward_kinematics(model, data, q);
-  const double tcp_z = data.p_WL[static_cast<std::size_t>(chain.tip_link)].z();
+  const double tcp_z = tip_pose_W(data, chain, X_WB).translation().z();
   EXPECT_NEAR(tcp_z, table_top_z, 1e-3);
   // And the force equals the spring's own prediction from where the pad really is.
   EXPECT_NEAR(F_W.z(), params.stiffness_n_per_m.z() * (tcp_z - target.X_WT.translation().z()),

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <numbers>
 #include <random>
 
 #include "tandem/robots/kinematics.hpp"
@@ -13,20 +14,22 @@ namespace {
 const std::filesystem::path kSource = TANDEM_SOURCE_DIR;
 constexpr std::uint64_t kSeed = 7;
 
-// Potential energy U(q) = -sum m_b g . c_b; the holding torque is dU/dq.
+// Potential energy U(q) = -sum m_b g_W . c_W,b with the centres of mass c_W in W (base at
+// X_WB); the holding torque is dU/dq.
 double potential_energy(const RobotModel& model, RobotData& data, const Eigen::VectorXd& q,
-                        const Eigen::Vector3d& g_W) {
+                        const Eigen::Isometry3d& X_WB, const Eigen::Vector3d& g_W) {
   forward_kinematics(model, data, q);
   double u = 0.0;
   for (int l = 0; l < model.num_links(); ++l) {
-    const auto i = static_cast<std::size_t>(l);
-    const Eigen::Vector3d c_W = data.p_WL[i] + data.R_WL[i] * model.link(l).p_LCom_L;
-    u -= model.link(l).mass_kg * g_W.dot(c_W);
+    const RobotLink& link = model.link(LinkIndex(l));
+    const Eigen::Vector3d c_W = link_pose_W(data, X_WB, LinkIndex(l)) * link.p_LCom_L;
+    u -= link.mass_kg * g_W.dot(c_W);
   }
   return u;
 }
 
-void expect_gradient_of_potential(const std::filesystem::path& urdf, std::uint64_t seed) {
+void expect_gradient_of_potential(const std::filesystem::path& urdf, const Eigen::Isometry3d& X_WB,
+                                  std::uint64_t seed) {
   const RobotModel model = load_robot_model(urdf);
   RobotData data(model);
   std::mt19937_64 rng(seed);
@@ -43,15 +46,15 @@ void expect_gradient_of_potential(const std::filesystem::path& urdf, std::uint64
       q[k] = lo + (hi - lo) * unit(rng);
     }
     forward_kinematics(model, data, q);
-    gravity_torques(model, data, g_W, tau);
+    gravity_torques(model, data, X_WB, g_W, tau);
     for (int k = 0; k < model.num_dofs(); ++k) {
       Eigen::VectorXd qp = q;
       Eigen::VectorXd qm = q;
       qp[k] += h;
       qm[k] -= h;
-      const double numeric =
-          (potential_energy(model, data, qp, g_W) - potential_energy(model, data, qm, g_W)) /
-          (2 * h);
+      const double numeric = (potential_energy(model, data, qp, X_WB, g_W) -
+                              potential_energy(model, data, qm, X_WB, g_W)) /
+                             (2 * h);
       // U is ~1e3 J for ARMAR-III: rounding of U costs ~1e3 * 1e-16 / 1e-6 = 1e-7 N m, the
       // O(h^2) truncation ~1e-9; 1e-5 N m (relative 1e-7 of the largest torques) leaves margin.
       EXPECT_NEAR(tau[k], numeric, 1e-5) << "dof " << k;
@@ -60,8 +63,23 @@ void expect_gradient_of_potential(const std::filesystem::path& urdf, std::uint64
 }
 
 TEST(Gravity, TorquesAreTheGradientOfPotentialEnergy) {
-  expect_gradient_of_potential(kSource / "robots/lwr/lwr.urdf", kSeed);
-  expect_gradient_of_potential(kSource / "robots/armar3/armar3.urdf", kSeed + 1);
+  expect_gradient_of_potential(kSource / "robots/lwr/lwr.urdf", Eigen::Isometry3d::Identity(),
+                               kSeed);
+  expect_gradient_of_potential(kSource / "robots/armar3/armar3.urdf", Eigen::Isometry3d::Identity(),
+                               kSeed + 1);
+}
+
+// A base mounted on a wall and turned (rotated about x by 90 deg, then about z): gravity in W
+// reaches the joints through R_WB. The potential is summed in W, so a gravity rotated the wrong
+// way (or not at all) misses the gradient by the full torque.
+TEST(Gravity, PlacedBaseTorquesAreTheGradientOfPotentialEnergyInW) {
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+  X_WB.linear() = (Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()) *
+                   Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitX()))
+                      .matrix();
+  X_WB.translation() = Eigen::Vector3d(0.4, 2.0, 1.1);
+  expect_gradient_of_potential(kSource / "robots/lwr/lwr.urdf", X_WB, kSeed + 2);
+  expect_gradient_of_potential(kSource / "robots/armar3/armar3.urdf", X_WB, kSeed + 3);
 }
 
 TEST(Gravity, StretchedLwrShoulderClosedForm) {
@@ -72,7 +90,7 @@ TEST(Gravity, StretchedLwrShoulderClosedForm) {
   q[1] = std::numbers::pi / 2;
   forward_kinematics(model, data, q);
   Eigen::VectorXd tau(7);
-  gravity_torques(model, data, Eigen::Vector3d(0, 0, -9.81), tau);
+  gravity_torques(model, data, Eigen::Isometry3d::Identity(), Eigen::Vector3d(0, 0, -9.81), tau);
   // Lever arms from joint 2 (links 3-7 centres and the pad), all along the arm.
   const double lever_mass =
       2.0 * (0.2 + 0.4 + (0.4 + 0.195) + 0.79 + (0.79 + 0.039)) + 0.3 * (0.79 + 0.078 + 0.005);

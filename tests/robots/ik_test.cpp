@@ -18,7 +18,8 @@ constexpr std::uint64_t kSeed = 42;
 Eigen::VectorXd random_chain_configuration(const RobotModel& model, const KinematicChain& chain,
                                            Eigen::VectorXd q, std::mt19937_64& rng, double shrink) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  for (int dof : chain.dofs) {
+  for (const DofIndex d : chain.dofs) {
+    const int dof = d.value;
     const double lo = std::max(model.lower_limits()[dof], -1.0);
     const double hi = std::min(model.upper_limits()[dof], 1.0);
     const double mid = 0.5 * (lo + hi);
@@ -29,10 +30,8 @@ Eigen::VectorXd random_chain_configuration(const RobotModel& model, const Kinema
 
 void expect_within_limits(const RobotModel& model, const Eigen::VectorXd& q) {
   for (int k = 0; k < model.num_dofs(); ++k) {
-    EXPECT_GE(q[k], model.lower_limits()[k])
-        << model.dofs()[static_cast<std::size_t>(k)].joint_name;
-    EXPECT_LE(q[k], model.upper_limits()[k])
-        << model.dofs()[static_cast<std::size_t>(k)].joint_name;
+    EXPECT_GE(q[k], model.lower_limits()[k]) << model.dof(DofIndex(k)).joint_name;
+    EXPECT_LE(q[k], model.upper_limits()[k]) << model.dof(DofIndex(k)).joint_name;
   }
 }
 
@@ -78,14 +77,14 @@ TEST(Ik, LwrReachesRandomReachableTargetsWithinOneMillimetre) {
     const Eigen::VectorXd q_goal =
         random_chain_configuration(model, chain, Eigen::VectorXd::Zero(7), rng, 1.0);
     forward_kinematics(model, data, q_goal);
-    const Eigen::Isometry3d X_WTarget = link_pose(data, chain.tip_link);
+    const Eigen::Isometry3d X_BTarget = link_pose(data, chain.tip_link);
     Eigen::VectorXd q =
         random_chain_configuration(model, chain, Eigen::VectorXd::Zero(7), rng, 1.0);
-    const IkResult result = solve_ik(model, data, chain, X_WTarget, params, q);
+    const IkResult result = solve_ik(model, data, chain, X_BTarget, params, q);
     expect_within_limits(model, q);
     forward_kinematics(model, data, q);
     const double error_m =
-        (data.p_WL[static_cast<std::size_t>(chain.tip_link)] - X_WTarget.translation()).norm();
+        (link_pose(data, chain.tip_link).translation() - X_BTarget.translation()).norm();
     if (result.status == IkStatus::kConverged) {
       ++converged;
       EXPECT_LT(error_m, 1e-3);
@@ -114,16 +113,17 @@ TEST(Ik, Armar13DofReportWeightsReachGraspsAndMoveThePlatformLeast) {
   for (int trial = 0; trial < 20; ++trial) {
     const Eigen::VectorXd q_goal = random_chain_configuration(model, chain, q0, rng, 0.6);
     forward_kinematics(model, data, q_goal);
-    const Eigen::Isometry3d X_WTarget = link_pose(data, chain.tip_link);
+    const Eigen::Isometry3d X_BTarget = link_pose(data, chain.tip_link);
     for (const IkParams* p : std::array<const IkParams*, 2>{&weighted, &unweighted}) {
       Eigen::VectorXd q = q0;
-      const IkResult result = solve_ik(model, data, chain, X_WTarget, *p, q);
+      const IkResult result = solve_ik(model, data, chain, X_BTarget, *p, q);
       EXPECT_EQ(result.status, IkStatus::kConverged) << "trial " << trial;
       EXPECT_LT(result.position_error_m, 1e-3);
       expect_within_limits(model, q);
-      EXPECT_EQ(q[model.dof_index("hip_roll")], q0[model.dof_index("hip_roll")]);  // locked
-      EXPECT_EQ(q.segment(model.dof_index("left_shoulder1"), 7),
-                q0.segment(model.dof_index("left_shoulder1"), 7));  // off the chain
+      EXPECT_EQ(q[model.dof_index("hip_roll").value],
+                q0[model.dof_index("hip_roll").value]);  // locked
+      EXPECT_EQ(q.segment(model.dof_index("left_shoulder1").value, 7),
+                q0.segment(model.dof_index("left_shoulder1").value, 7));  // off the chain
       const double platform = (q.head<2>() - q0.head<2>()).norm();
       (p == &weighted ? platform_motion_weighted : platform_motion_unweighted) += platform;
     }
@@ -136,19 +136,19 @@ TEST(Ik, TargetOutsideWorkspaceStopsAtTheBestIterateInsideLimits) {
   const RobotModel model = load_robot_model(kSource / "robots/lwr/lwr.urdf");
   RobotData data(model);
   const KinematicChain& chain = model.chain("arm");
-  Eigen::Isometry3d X_WTarget = Eigen::Isometry3d::Identity();
-  X_WTarget.translation() = Eigen::Vector3d(2.0, 0.0, 0.5);  // reach is about 1.2 m
+  Eigen::Isometry3d X_BTarget = Eigen::Isometry3d::Identity();
+  X_BTarget.translation() = Eigen::Vector3d(2.0, 0.0, 0.5);  // reach is about 1.2 m
   IkParams params;
   params.orientation = false;
   params.max_iterations = 200;
   Eigen::VectorXd q = Eigen::VectorXd::Constant(7, 0.3);
-  const IkResult result = solve_ik(model, data, chain, X_WTarget, params, q);
+  const IkResult result = solve_ik(model, data, chain, X_BTarget, params, q);
   EXPECT_EQ(result.status, IkStatus::kMaxIterations);
   expect_within_limits(model, q);
   // Fully stretched towards the target: remaining distance = 2.06 - reach from joint 2.
   const double reach = 0.4 + 0.39 + 0.078 + 0.01;
   const double distance_from_shoulder =
-      (X_WTarget.translation() - Eigen::Vector3d(0, 0, 0.3105)).norm();
+      (X_BTarget.translation() - Eigen::Vector3d(0, 0, 0.3105)).norm();
   EXPECT_NEAR(result.position_error_m, distance_from_shoulder - reach, 1e-3);
 }
 

@@ -36,7 +36,7 @@ TEST(NoAllocation, KinematicsGravityImpedance) {
   RobotData data(model);
   const KinematicChain& chain = model.chain("right_arm_chair");
   Eigen::VectorXd q = model.neutral_configuration();
-  q[model.dof_index("right_elbow")] = -0.7;
+  q[model.dof_index("right_elbow").value] = -0.7;
   const Eigen::VectorXd qdot = Eigen::VectorXd::Constant(model.num_dofs(), 0.1);
   Matrix6Xd J(6, chain.num_dofs());
   Eigen::MatrixXd J_full(6, model.num_dofs());
@@ -44,21 +44,30 @@ TEST(NoAllocation, KinematicsGravityImpedance) {
   Eigen::VectorXd weights = report_ik_weights(model, chain);
   Eigen::VectorXd dq(chain.num_dofs());
   Vector6d e = Vector6d::Constant(0.01);
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+  X_WB.linear() = Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitZ()).matrix();
+  X_WB.translation() = Eigen::Vector3d(1.0, 2.0, 0.0);
+  const Eigen::Vector3d g_W(0.0, 0.0, -9.81);
   CartesianTarget target;
-  target.X_WT.translation() = Eigen::Vector3d(0.4, -0.3, 0.9);
-  const CartesianImpedanceParams params;
+  target.X_WT.translation() = X_WB * Eigen::Vector3d(0.4, -0.3, 0.9);
+  CartesianImpedanceParams params;
+  params.frame = ImpedanceFrame::kTarget;
+  Vector6d V_W = Vector6d::Zero();
   const long mallocs = test::count_mallocs([&] {
     forward_kinematics(model, data, q);
     forward_kinematics(model, data, q, chain);
     chain_jacobian(model, data, chain, J);
+    chain_jacobian_W(model, data, chain, X_WB, J);
     frame_jacobian(model, data, chain.tip_link, J_full);
-    gravity_torques(model, data, params.gravity_W_m_per_s2, tau);
-    cartesian_impedance_torques(model, data, chain, q, qdot, target, params, tau);
+    V_W = tip_twist_W(model, data, chain, X_WB, qdot);
+    gravity_torques(model, data, X_WB, g_W, tau);
+    cartesian_impedance_torques(model, data, chain, X_WB, q, qdot, target, params, tau);
     weighted_damped_pseudo_inverse(J, weights, 0.01, e, dq);
   });
   EXPECT_EQ(mallocs, 0);
   EXPECT_TRUE(tau.allFinite());
   EXPECT_TRUE(dq.allFinite());
+  EXPECT_TRUE(V_W.allFinite());
 }
 
 }  // namespace

@@ -63,7 +63,8 @@ TEST_F(ReachabilityMapTest, CellsHoldSampledManipulability) {
   std::mt19937_64 rng(kSeed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   Eigen::VectorXd q = model_.neutral_configuration();
-  for (int dof : chain_.dofs) {
+  for (const DofIndex d : chain_.dofs) {
+    const int dof = d.value;
     q[dof] = model_.lower_limits()[dof] +
              (model_.upper_limits()[dof] - model_.lower_limits()[dof]) * unit(rng);
   }
@@ -71,9 +72,9 @@ TEST_F(ReachabilityMapTest, CellsHoldSampledManipulability) {
   Matrix6Xd J(6, chain_.num_dofs());
   chain_jacobian(model_, data, chain_, J);
   const Eigen::Matrix3d JJt = J.topRows<3>() * J.topRows<3>().transpose();
-  const auto tip = static_cast<std::size_t>(chain_.tip_link);
-  const auto root = static_cast<std::size_t>(chain_.root_link);
-  const Eigen::Vector3d p_R = data.R_WL[root].transpose() * (data.p_WL[tip] - data.p_WL[root]);
+  const Eigen::Vector3d p_R =
+      (link_pose(data, chain_.root_link).inverse() * link_pose(data, chain_.tip_link))
+          .translation();
   const int cell = grid_.cell_index(p_R);
   ASSERT_GE(cell, 0);
   EXPECT_GE(map.cell_hits(cell), 1U);
@@ -163,10 +164,10 @@ TEST_F(ReachabilityMapTest, BestBasePoseLetsIkReachTheGrasp) {
   EXPECT_LT(pose.x_m + query.footprint_radius_m, 2.2 + 1e-9);
 
   Eigen::VectorXd q = model_.neutral_configuration();
-  q[model_.dof_index("platform_x")] = pose.x_m;
-  q[model_.dof_index("platform_y")] = pose.y_m;
-  q[model_.dof_index("platform_yaw")] = pose.yaw_rad;
-  q[model_.dof_index("right_elbow")] = -0.5;  // off the stretched-arm singularity
+  q[model_.dof_index("platform_x").value] = pose.x_m;
+  q[model_.dof_index("platform_y").value] = pose.y_m;
+  q[model_.dof_index("platform_yaw").value] = pose.yaw_rad;
+  q[model_.dof_index("right_elbow").value] = -0.5;  // off the stretched-arm singularity
   RobotData data(model_);
   IkParams params;
   params.orientation = false;

@@ -36,8 +36,8 @@ TEST(RobotModel, Armar3RoundTripLinksMassesLimits) {
   EXPECT_EQ(model.name(), "armar3");
   // 3 platform + 3 hip + 2 x 7 arm dofs; head and hands fixed.
   EXPECT_EQ(model.num_dofs(), 20);
-  const int platform = model.link_index("platform");
-  ASSERT_GE(platform, 0);
+  const LinkIndex platform = model.link_index("platform");
+  ASSERT_TRUE(platform.valid());
   EXPECT_DOUBLE_EQ(model.link(platform).mass_kg, 100.0);
   EXPECT_NEAR(model.link(platform).p_LCom_L.z(), 0.2, 1e-12);
   EXPECT_DOUBLE_EQ(model.link(model.link_index("torso")).mass_kg, 15.4);
@@ -49,17 +49,19 @@ TEST(RobotModel, Armar3RoundTripLinksMassesLimits) {
               1e-9);
 
   // Limits are given in degrees with two decimals; the URDF stores radians to full precision.
-  const int elbow = model.dof_index("right_elbow");
-  ASSERT_GE(elbow, 0);
-  EXPECT_NEAR(model.lower_limits()[elbow], deg(-114.58), 1e-9);
-  EXPECT_NEAR(model.upper_limits()[elbow], deg(55.0), 1e-9);
-  const int wrist2 = model.dof_index("left_wrist2");
-  EXPECT_NEAR(model.lower_limits()[wrist2], deg(-30.9), 1e-9);
-  EXPECT_NEAR(model.upper_limits()[wrist2], deg(50.87), 1e-9);
-  const int x = model.dof_index("platform_x");
-  EXPECT_EQ(model.dofs()[static_cast<std::size_t>(x)].type, JointType::kPrismatic);
-  EXPECT_DOUBLE_EQ(model.upper_limits()[x], 5.0);
-  EXPECT_EQ(model.dof_index("head_fixed"), -1);
+  const DofIndex elbow = model.dof_index("right_elbow");
+  ASSERT_TRUE(elbow.valid());
+  EXPECT_NEAR(model.lower_limits()[elbow.value], deg(-114.58), 1e-9);
+  EXPECT_NEAR(model.upper_limits()[elbow.value], deg(55.0), 1e-9);
+  EXPECT_EQ(model.link(model.dof(elbow).link).name, "right_elbow_link");
+  const DofIndex wrist2 = model.dof_index("left_wrist2");
+  EXPECT_NEAR(model.lower_limits()[wrist2.value], deg(-30.9), 1e-9);
+  EXPECT_NEAR(model.upper_limits()[wrist2.value], deg(50.87), 1e-9);
+  const DofIndex x = model.dof_index("platform_x");
+  EXPECT_EQ(model.dof(x).type, JointType::kPrismatic);
+  EXPECT_DOUBLE_EQ(model.upper_limits()[x.value], 5.0);
+  EXPECT_FALSE(model.dof_index("head_fixed").valid());
+  EXPECT_FALSE(model.link_index("tail").valid());
 
   // Hip pitch sits 158 mm ahead and 890 mm above the platform origin.
   const RobotLink& hip = model.link(model.link_index("hip_pitch_link"));
@@ -76,9 +78,7 @@ TEST(RobotModel, Armar3NamedChains) {
                             "hip_yaw",     "right_shoulder1", "right_shoulder2", "right_upperarm",
                             "right_elbow", "right_underarm",  "right_wrist1",    "right_wrist2"};
   for (int k = 0; k < 12; ++k) {
-    EXPECT_EQ(
-        model.dofs()[static_cast<std::size_t>(chair.dofs[static_cast<std::size_t>(k)])].joint_name,
-        expected[k]);
+    EXPECT_EQ(model.dof(chair.dofs[static_cast<std::size_t>(k)]).joint_name, expected[k]);
   }
   ASSERT_EQ(chair.locked_dofs.size(), 1U);
   EXPECT_EQ(chair.locked_dofs[0], model.dof_index("hip_roll"));
@@ -98,7 +98,7 @@ TEST(RobotModel, LwrRoundTrip) {
   for (int k = 0; k < 7; ++k) {
     EXPECT_NEAR(model.upper_limits()[k], deg(lim[k]), 1e-9);
     EXPECT_NEAR(model.lower_limits()[k], -deg(lim[k]), 1e-9);
-    EXPECT_DOUBLE_EQ(model.link(model.dofs()[static_cast<std::size_t>(k)].link).mass_kg, 2.0);
+    EXPECT_DOUBLE_EQ(model.link(model.dof(DofIndex(k)).link).mass_kg, 2.0);
   }
   EXPECT_NEAR(model.total_mass_kg(), 4.0 + 7 * 2.0 + 0.3, 1e-12);
   EXPECT_EQ(model.chain("arm").num_dofs(), 7);

@@ -51,11 +51,13 @@ struct IkResult {
 };
 
 /// Moves the chain dofs of q (full configuration, in: start, out: solution) so that the chain
-/// tip reaches X_WTarget, by iterating weighted damped pseudo-inverse steps. Every iterate stays
-/// inside the joint limits: dofs at a limit whose step points outwards are frozen for that step.
-/// Dofs off the chain and locked dofs are not changed. The returned q is the best iterate.
+/// tip reaches X_BTarget (the target pose in the model's root frame B, like forward_kinematics;
+/// a target in the world is X_WB.inverse() * X_WTarget), by iterating weighted damped
+/// pseudo-inverse steps. Every iterate stays inside the joint limits: dofs at a limit whose step
+/// points outwards are frozen for that step. Dofs off the chain and locked dofs are not changed.
+/// The returned q is the best iterate.
 IkResult solve_ik(const RobotModel& model, RobotData& data, const KinematicChain& chain,
-                  const Eigen::Isometry3d& X_WTarget, const IkParams& params,
+                  const Eigen::Isometry3d& X_BTarget, const IkParams& params,
                   Eigen::Ref<Eigen::VectorXd> q);
 
 /// The report's weights for a platform + torso + arm chain: 100 for each prismatic or platform

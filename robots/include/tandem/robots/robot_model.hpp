@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "tandem/core/typed_index.hpp"
 #include "tandem/engine/urdf_model.hpp"
 
 namespace tandem {
@@ -17,7 +18,7 @@ namespace tandem {
 /// the child link frame coincide). Fixed joints have no dof.
 struct RobotLink {
   std::string name;
-  int parent = -1;                                     ///< parent link index, -1 for the root
+  LinkIndex parent;                                    ///< parent link, invalid for the root
   std::string joint_name;                              ///< URDF joint to the parent ("" for root)
   JointType joint_type = JointType::kFixed;            ///< type of that joint
   Eigen::Matrix3d R_PJ = Eigen::Matrix3d::Identity();  ///< joint placement in P: rotation
@@ -26,7 +27,7 @@ struct RobotLink {
   Eigen::Vector3d axis_L = Eigen::Vector3d::UnitZ();   ///< unit joint axis in L
   int axis_index = -1;     ///< 0, 1, 2 if axis_L is +-x, +-y, +-z exactly, else -1
   double axis_sign = 1.0;  ///< +1 or -1: the sign of that axis
-  int dof = -1;            ///< index into q, -1 if fixed or root
+  DofIndex dof;            ///< index into q, invalid if fixed or root
   double mass_kg = 0.0;    ///< mass of this link alone
   Eigen::Vector3d p_LCom_L = Eigen::Vector3d::Zero();       ///< centre of mass in L [m]
   Eigen::Matrix3d inertia_Com_L = Eigen::Matrix3d::Zero();  ///< about the CoM, in L [kg m^2]
@@ -36,7 +37,7 @@ struct RobotLink {
 struct RobotDof {
   std::string joint_name;
   JointType type = JointType::kRevolute;
-  int link = -1;                ///< the link this joint moves
+  LinkIndex link;               ///< the link this joint moves
   double lower = 0.0;           ///< lower position limit [rad] or [m] (-inf if none)
   double upper = 0.0;           ///< upper position limit [rad] or [m] (+inf if none)
   double velocity_limit = 0.0;  ///< [rad/s] or [m/s], 0 if not given
@@ -56,20 +57,21 @@ struct ChainSpec {
 ///
 /// Its dofs are the movable joints on the path from `root_link` to `tip_link`, minus the locked
 /// ones, ordered from root to tip. Locked joints and joints off the chain keep the values they
-/// have in the full configuration vector q. Chain Jacobians are taken in the model's root frame
-/// (the URDF's root link, called W here), so a chain whose root is not the model root still sees
-/// the motion of the joints above it only through q.
+/// have in the full configuration vector q. Chain Jacobians are taken in the model's root frame B
+/// (the robot base: the URDF's root link; see kinematics.hpp for the world-frame versions), so a
+/// chain whose root is not the model root still sees the motion of the joints above it only
+/// through q.
 struct KinematicChain {
   std::string name;
-  int root_link = 0;
-  int tip_link = 0;
-  std::vector<int> dofs;         ///< chain dof k is model dof dofs[k]
-  std::vector<int> locked_dofs;  ///< model dofs on the path that are locked
+  LinkIndex root_link{0};
+  LinkIndex tip_link{0};
+  std::vector<DofIndex> dofs;         ///< chain dof k is model dof dofs[k]
+  std::vector<DofIndex> locked_dofs;  ///< model dofs on the path that are locked
   /// Links whose pose determines the tip pose: every ancestor of the tip (model root excluded)
   /// and the tip itself, parents first. forward_kinematics over a chain updates only these.
-  std::vector<int> path_links;
+  std::vector<LinkIndex> path_links;
   /// For each chain dof, the link it moves (the joint's child link), in the same order as dofs.
-  std::vector<int> dof_links;
+  std::vector<LinkIndex> dof_links;
 
   int num_dofs() const { return static_cast<int>(dofs.size()); }
 };
@@ -77,8 +79,9 @@ struct KinematicChain {
 /// Immutable kinematic and inertial description of a robot, built once from a URDF (Pinocchio's
 /// Model). Scratch values live in RobotData; algorithms are free functions over both.
 ///
-/// Links are ordered parents first (link 0 is the root, frame W); dof k is the k-th movable
-/// joint in that order. Positions are in m, angles in rad, masses in kg.
+/// Links are ordered parents first (link 0 is the root, frame B: the robot base, which a scene
+/// places in the world W at X_WB); dof k is the k-th movable joint in that order. Positions are in
+/// m, angles in rad, masses in kg.
 class RobotModel {
  public:
   /// Builds the model from a validated URDF description and resolves the chain specs. Throws
@@ -94,12 +97,15 @@ class RobotModel {
   const std::vector<RobotLink>& links() const { return links_; }
   const std::vector<RobotDof>& dofs() const { return dofs_; }
   const std::vector<KinematicChain>& chains() const { return chains_; }
-  const RobotLink& link(int index) const { return links_.at(static_cast<std::size_t>(index)); }
+  /// The link `index`; TANDEM_CHECK-ed to be a link of this model.
+  const RobotLink& link(LinkIndex index) const;
+  /// The dof `index`; TANDEM_CHECK-ed to be a dof of this model.
+  const RobotDof& dof(DofIndex index) const;
 
-  /// Index of the link called `link_name`, or -1.
-  int link_index(std::string_view link_name) const;
-  /// Dof index of the movable joint called `joint_name`, or -1.
-  int dof_index(std::string_view joint_name) const;
+  /// Index of the link called `link_name`, invalid (-1) if there is none.
+  LinkIndex link_index(std::string_view link_name) const;
+  /// Dof index of the movable joint called `joint_name`, invalid (-1) if there is none.
+  DofIndex dof_index(std::string_view joint_name) const;
   /// The chain called `chain_name`, or nullptr.
   const KinematicChain* find_chain(std::string_view chain_name) const;
   /// The chain called `chain_name`; throws InputError listing the known chains if there is none.
