@@ -94,8 +94,20 @@ TEST(Gravity, StretchedLwrShoulderClosedForm) {
   // Lever arms from joint 2 (links 3-7 centres and the pad), all along the arm.
   const double lever_mass =
       2.0 * (0.2 + 0.4 + (0.4 + 0.195) + 0.79 + (0.79 + 0.039)) + 0.3 * (0.79 + 0.078 + 0.005);
-  EXPECT_NEAR(std::abs(tau[1]), 9.81 * lever_mass, 1e-9);
-  EXPECT_NEAR(tau[0], 0.0, 1e-12);
+  // The holding torque is dU/dq: its sign is that of the tip's rise when q2 grows.
+  const LinkIndex tcp = model.link_index("lwr_tcp");
+  const double z_at_q = link_pose(data, tcp).translation().z();
+  q[1] += 1e-3;
+  forward_kinematics(model, data, q);
+  const double rise_sign = link_pose(data, tcp).translation().z() > z_at_q ? 1.0 : -1.0;
+  EXPECT_NEAR(tau[1], rise_sign * 9.81 * lever_mass, 1e-9);
+  // Turned upside down (base hanging from a ceiling), the same joint must hold the opposite way.
+  q[1] -= 1e-3;
+  forward_kinematics(model, data, q);
+  Eigen::Isometry3d X_WCeiling = Eigen::Isometry3d::Identity();
+  X_WCeiling.linear() = Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()).matrix();
+  gravity_torques(model, data, X_WCeiling, Eigen::Vector3d(0, 0, -9.81), tau);
+  EXPECT_NEAR(tau[1], -rise_sign * 9.81 * lever_mass, 1e-9);
 }
 
 }  // namespace

@@ -161,11 +161,33 @@ TEST(RobotModel, ChainFileErrorsNameTheDeclaration) {
   EXPECT_EQ(syntax_message.rfind(syntax.string() + ":2:", 0), 0U) << syntax_message;
 }
 
-TEST(RobotModel, NeutralConfigurationIsInsideLimits) {
-  const RobotModel model = load_robot_model(kArmar);
+// q = 0 where 0 is inside the limits, the nearer limit where it is not (a clamp that did
+// nothing, or clamped to the wrong side, would fail).
+TEST(RobotModel, NeutralConfigurationIsZeroMovedToTheNearestLimit) {
+  const std::string urdf = R"(<robot name="offset">
+  <link name="base"><inertial><mass value="1"/>
+    <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+  <link name="l1"><inertial><mass value="1"/>
+    <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+  <link name="l2"><inertial><mass value="1"/>
+    <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+  <link name="l3"><inertial><mass value="1"/>
+    <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+    <origin xyz="0 0 0.1"/><axis xyz="0 0 1"/>
+    <limit lower="0.2" upper="0.5" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0 0 0.1"/><axis xyz="0 0 1"/>
+    <limit lower="-0.5" upper="-0.1" effort="1" velocity="1"/></joint>
+  <joint name="j3" type="revolute"><parent link="l2"/><child link="l3"/>
+    <origin xyz="0 0 0.1"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>
+)";
+  const RobotModel model(load_urdf(write_temp("offset.urdf", urdf)));
+  ASSERT_EQ(model.num_dofs(), 3);
   const Eigen::VectorXd q = model.neutral_configuration();
-  EXPECT_TRUE((q.array() >= model.lower_limits().array()).all());
-  EXPECT_TRUE((q.array() <= model.upper_limits().array()).all());
+  EXPECT_EQ(q, Eigen::Vector3d(0.2, -0.1, 0.0));
 }
 
 }  // namespace
