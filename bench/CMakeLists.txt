@@ -14,8 +14,13 @@ if(TARGET tandem_primitives)
 endif()
 
 if(TARGET tandem_engine)
-  tandem_add_bench(bench_engine SOURCES robots/kinematics_bench.cpp engine/world_bench.cpp engine/fcl_bench.cpp LIBS tandem::robots tandem::engine)
+  tandem_add_bench(bench_engine SOURCES engine/world_bench.cpp engine/fcl_bench.cpp LIBS tandem::robots tandem::engine)
   target_compile_definitions(bench_engine PRIVATE TANDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+
+if(TARGET tandem_robots)
+  tandem_add_bench(bench_robots SOURCES robots/kinematics_bench.cpp LIBS tandem::robots)
+  target_compile_definitions(bench_robots PRIVATE TANDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
 if(TARGET tandem_tasks)
