@@ -118,7 +118,7 @@ void run_armar3(benchmark::State& state, bool with_box) {
     scene.hold->apply();
     benchmark::DoNotOptimize(scene.world->step());
   }
-  if (scene.world->diverged()) state.SkipWithError(scene.world->status().c_str());
+  if (scene.world->diverged()) state.SkipWithError(scene.world->status().to_string().c_str());
 }
 
 void world_step_armar3_idle(benchmark::State& state) { run_armar3(state, false); }
@@ -175,7 +175,7 @@ void world_step_armar3_box_sensed(benchmark::State& state) {
     const Eigen::Isometry3d X_WBox = world.body_pose(scene.box);
     for (int k = 0; k < 3; ++k) recorder->set(12 + k, X_WBox.translation()[k]);
   }
-  if (world.diverged()) state.SkipWithError(world.status().c_str());
+  if (world.diverged()) state.SkipWithError(world.status().to_string().c_str());
   // The box is still held at the end (it starts at 0.975 m).
   state.counters["box_z_m"] = world.body_pose(scene.box).translation().z();
 }
@@ -205,7 +205,7 @@ void world_step_lwr_table_contact(benchmark::State& state) {
     hold.apply();
     benchmark::DoNotOptimize(world.step());
   }
-  if (world.diverged()) state.SkipWithError(world.status().c_str());
+  if (world.diverged()) state.SkipWithError(world.status().to_string().c_str());
 }
 
 // A carpet patch of 21 x 7 = 147 nodes lying on the floor, two of its corners anchored to
@@ -231,7 +231,7 @@ void world_step_carpet_patch(benchmark::State& state) {
   world.anchor_soft_node(carpet, Eigen::Vector3d(1.0, 0.3, 0.02), b);
   for (int i = 0; i < 500; ++i) world.step();
   for (auto _ : state) benchmark::DoNotOptimize(world.step());
-  if (world.diverged()) state.SkipWithError(world.status().c_str());
+  if (world.diverged()) state.SkipWithError(world.status().to_string().c_str());
 }
 
 BENCHMARK(world_step_armar3_idle)->Name("world_step/armar3_idle")->Unit(benchmark::kMicrosecond);

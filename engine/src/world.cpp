@@ -611,14 +611,14 @@ Eigen::Vector3d World::soft_node_position(SoftBodyHandle patch, int node) const 
 }
 
 bool World::step() {
-  if (diverged_) return false;
+  if (diverged()) return false;
   for (auto& mb : multibodies_) mb->apply_joint_torques();
   impl_->world->stepSimulation(params_.step_s, 0, params_.step_s);
   for (auto& mb : multibodies_) mb->body_->clearForcesAndTorques();
   ++steps_;
   update_sensors();
   check_divergence();
-  return !diverged_;
+  return !diverged();
 }
 
 void World::update_sensors() {
@@ -693,8 +693,7 @@ void World::check_divergence() {
     const btMultiBody& b = *mb->body_;
     if (bad_vector(b.getBasePos(), max_p) || bad_vector(b.getBaseVel(), max_v) ||
         bad_vector(b.getBaseOmega(), max_w)) {
-      diverged_ = true;
-      status_ = "diverged:" + mb->name_ + "." + mb->model_.links[0].name;
+      status_ = Status::diverged(mb->name_ + "." + mb->model_.links[0].name);
       return;
     }
     for (std::size_t k = 0; k < mb->dof_links_.size(); ++k) {
@@ -706,8 +705,7 @@ void World::check_divergence() {
       const double limit = revolute ? max_w : max_v;
       if (!std::isfinite(q) || !std::isfinite(qd) || std::abs(qd) > limit ||
           (!revolute && std::abs(q) > max_p)) {
-        diverged_ = true;
-        status_ = "diverged:" + mb->name_ + "." + mb->dof_name(static_cast<int>(k));
+        status_ = Status::diverged(mb->name_ + "." + mb->dof_name(static_cast<int>(k)));
         return;
       }
     }
@@ -717,8 +715,7 @@ void World::check_divergence() {
     if (rb.getInvMass() == 0.0) continue;
     if (bad_vector(rb.getCenterOfMassPosition(), max_p) ||
         bad_vector(rb.getLinearVelocity(), max_v) || bad_vector(rb.getAngularVelocity(), max_w)) {
-      diverged_ = true;
-      status_ = "diverged:" + body->name;
+      status_ = Status::diverged(body->name);
       return;
     }
   }
@@ -726,8 +723,7 @@ void World::check_divergence() {
     const btSoftBody& sb = *soft->body;
     for (int i = 0; i < sb.m_nodes.size(); ++i) {
       if (bad_vector(sb.m_nodes[i].m_x, max_p) || bad_vector(sb.m_nodes[i].m_v, max_v)) {
-        diverged_ = true;
-        status_ = "diverged:" + soft->name;
+        status_ = Status::diverged(soft->name);
         return;
       }
     }

@@ -4,12 +4,17 @@
 
 #include <cmath>
 #include <numbers>
+#include <ostream>
 #include <vector>
 
 #include "tandem/engine/triangle_mesh.hpp"
 #include "tandem/core/input_error.hpp"
 
 namespace tandem {
+
+// Readable failures for Status comparisons.
+void PrintTo(const Status& status, std::ostream* out) { *out << status.to_string(); }
+
 namespace {
 
 constexpr double kG = 9.81;
@@ -176,7 +181,8 @@ TEST(World, NanTorqueStopsTheRunNamingTheJoint) {
   // A NaN shoulder torque poisons both joints within the step; the first in dof order is named.
   world.multibody(h).add_joint_torques(Eigen::Vector2d(std::nan(""), 0.0));
   EXPECT_FALSE(world.step());
-  EXPECT_EQ(world.status(), "diverged:left.shoulder");
+  EXPECT_EQ(world.status(), Status::diverged("left.shoulder"));
+  EXPECT_EQ(world.status().to_string(), "diverged:left.shoulder");
   EXPECT_EQ(world.steps(), 11);
   EXPECT_FALSE(world.step());
   EXPECT_EQ(world.steps(), 11);
@@ -187,9 +193,12 @@ TEST(World, RunawayBodyIsReported) {
   const BodyHandle ball = world.add_sphere("ball", 0.05, 1.0, translation(0, 0, 1));
   world.set_body_velocity(ball, Eigen::Vector3d(49.0, 0, 0), Eigen::Vector3d::Zero());
   EXPECT_TRUE(world.step());
+  EXPECT_EQ(world.status(), Status::ok());
+  EXPECT_FALSE(world.diverged());
   world.set_body_velocity(ball, Eigen::Vector3d(51.0, 0, 0), Eigen::Vector3d::Zero());
   EXPECT_FALSE(world.step());
-  EXPECT_EQ(world.status(), "diverged:ball");
+  EXPECT_EQ(world.status(), Status::diverged("ball"));
+  EXPECT_TRUE(world.diverged());
 }
 
 // Holds arm2 at q0 with a stiff joint-space PD law for `steps` steps.
@@ -199,7 +208,7 @@ void hold(World& world, MultiBodyHandle h, const Eigen::Vector2d& q0, int steps)
     const Eigen::VectorXd tau =
         1000.0 * (q0 - arm.joint_positions()) - 20.0 * arm.joint_velocities();
     arm.add_joint_torques(tau);
-    ASSERT_TRUE(world.step()) << world.status();
+    ASSERT_TRUE(world.step()) << world.status().to_string();
   }
 }
 
@@ -275,7 +284,7 @@ TEST(World, ConvexCupRestsOnStaticMeshTable) {
   world.add_mesh_body("table", load_mesh(meshes / "table.obj"), 0.0, Eigen::Isometry3d::Identity());
   const BodyHandle cup =
       world.add_mesh_body("cup", load_mesh(meshes / "cup.obj"), 0.3, translation(0.1, 0.05, 0.9));
-  for (int i = 0; i < 1500; ++i) ASSERT_TRUE(world.step()) << world.status();
+  for (int i = 0; i < 1500; ++i) ASSERT_TRUE(world.step()) << world.status().to_string();
   // The cup's origin is its bottom, the table top is at 0.76 m. Both shapes carry a 1 mm
   // collision margin and contacts settle with sub-millimetre penetration: 3 mm bound.
   const Eigen::Vector3d p = world.body_pose(cup).translation();
@@ -299,7 +308,7 @@ TEST(World, SoftPatchFallsFreelyWithItsAnchorAndRestsOnTheGround) {
       world.add_box("handle", Eigen::Vector3d(0.04, 0.4, 0.04), 0.2, translation(0.0, 0.2, 1.03));
   world.anchor_soft_node(carpet, Eigen::Vector3d(0.0, 0.2, 1.0), handle);
   const int steps = 300;
-  for (int i = 0; i < steps; ++i) ASSERT_TRUE(world.step()) << world.status();
+  for (int i = 0; i < steps; ++i) ASSERT_TRUE(world.step()) << world.status().to_string();
   const double t = steps * world.params().step_s;
   double mean_z = 0.0;
   for (int n = 0; n < world.soft_node_count(carpet); ++n) {
@@ -310,7 +319,7 @@ TEST(World, SoftPatchFallsFreelyWithItsAnchorAndRestsOnTheGround) {
   // and the patch's internal sagging below a few mm.
   EXPECT_NEAR(mean_z, 1.0 - 0.5 * kG * t * t, 5e-3);
   EXPECT_NEAR(world.body_pose(handle).translation().z(), 1.03 - 0.5 * kG * t * t, 5e-3);
-  for (int i = 0; i < 2000; ++i) ASSERT_TRUE(world.step()) << world.status();
+  for (int i = 0; i < 2000; ++i) ASSERT_TRUE(world.step()) << world.status().to_string();
   for (int n = 0; n < world.soft_node_count(carpet); ++n) {
     const double z = world.soft_node_position(carpet, n).z();
     // On the ground (collision margin 5 mm) or draped over the 4 cm handle.
@@ -326,7 +335,7 @@ TEST(World, FloatingMultibodyWithMeshColliderRestsOnGround) {
   World world;
   world.add_ground();
   const MultiBodyHandle h = world.add_multibody(model, translation(0.0, 0.0, 0.3), false);
-  for (int i = 0; i < 1500; ++i) ASSERT_TRUE(world.step()) << world.status();
+  for (int i = 0; i < 1500; ++i) ASSERT_TRUE(world.step()) << world.status().to_string();
   // The box mesh is centred on its origin and 0.15 m tall: it rests at z = 0.075 m, within the
   // 1 mm hull margin and the contact's settling penetration (3 mm bound, as for the cup).
   const Eigen::Isometry3d X_WC = world.multibody(h).base_pose();
@@ -343,7 +352,7 @@ TEST(World, ContactStiffnessActsPerContactPoint) {
   const double mass = 1.0;
   const BodyHandle box =
       world.add_box("box", Eigen::Vector3d(0.2, 0.2, 0.1), mass, translation(0.0, 0.0, 0.05), soft);
-  for (int i = 0; i < 3000; ++i) ASSERT_TRUE(world.step()) << world.status();
+  for (int i = 0; i < 3000; ++i) ASSERT_TRUE(world.step()) << world.status().to_string();
   // Four corner contacts, each k = 2000 N/m against the rigid floor (series combination with an
   // unset, effectively infinite stiffness): sinking m g / (4 k) = 1.23 mm. 10 % allows for the
   // contact points sitting slightly inside the corners.

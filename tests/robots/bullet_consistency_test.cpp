@@ -90,7 +90,7 @@ void expect_gravity_compensation_holds(const std::filesystem::path& urdf_path) {
     forward_kinematics(model, data, q);
     gravity_torques(model, data, world.params().gravity_W, tau);
     body.add_joint_torques(tau);
-    ASSERT_TRUE(world.step()) << world.status();
+    ASSERT_TRUE(world.step()) << world.status().to_string();
   }
   body.joint_positions(q);
   // Rounding-level residual accelerations only: 1e-6 rad after 1000 steps.
@@ -154,7 +154,7 @@ TEST(BulletConsistency, ImpedanceLwrPressingOnTableSettlesAtPredictedForce) {
     body.joint_velocities(qdot);
     cartesian_impedance_torques(model, data, chain, q, qdot, target, params, tau);
     body.add_joint_torques(tau);
-    ASSERT_TRUE(world.step()) << world.status();
+    ASSERT_TRUE(world.step()) << world.status().to_string();
   }
   const Wrench& F_S = world.sensor_wrench(sensor);
   const Eigen::Vector3d F_W = body.link_pose(pad).linear() * F_S.head<3>();

@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "tandem/core/status.hpp"
 #include "tandem/engine/multibody.hpp"
 #include "tandem/engine/urdf_model.hpp"
 
@@ -84,8 +85,8 @@ struct SoftPatchParams {
 /// Frames: W is the world frame, z up. Each step applies the joint torques accumulated since the
 /// last step, URDF joint damping, gravity, contacts, joint limits and grasps, then checks every
 /// body and joint for NaN or runaway state; the first offender stops the world with
-/// status() == "diverged:<name>" (a body name, or `<multibody>.<joint>`), and later step() calls
-/// do nothing.
+/// status() == Status::diverged("<name>") (a body name, or `<multibody>.<joint>`), and later
+/// step() calls do nothing.
 class World {
  public:
   explicit World(const WorldParams& params = {});
@@ -153,9 +154,9 @@ class World {
 
   /// Advances one fixed step. Returns false (and does nothing) once the world diverged.
   bool step();
-  /// "ok" or "diverged:<name>".
-  const std::string& status() const { return status_; }
-  bool diverged() const { return diverged_; }
+  /// Status::ok(), or Status::diverged("<name>") from the step that diverged on.
+  const Status& status() const { return status_; }
+  bool diverged() const { return status_.is_diverged(); }
   double time_s() const { return static_cast<double>(steps_) * params_.step_s; }
   long steps() const { return steps_; }
 
@@ -181,8 +182,7 @@ class World {
   std::vector<std::unique_ptr<Grasp>> grasps_;
   std::vector<std::unique_ptr<Sensor>> sensors_;
   std::vector<std::unique_ptr<Soft>> softs_;
-  std::string status_ = "ok";
-  bool diverged_ = false;
+  Status status_;
   long steps_ = 0;
 };
 
