@@ -2,10 +2,14 @@ add_library(tandem_engine STATIC
   src/atomic_file.cpp
   src/trace_recorder.cpp
   src/bullet_shapes.cpp
+  src/divergence_check.cpp
+  src/ft_sensor.cpp
   src/ft_noise.cpp
   src/geometry_scene.cpp
   src/link_weld_constraint.cpp
   src/multibody.cpp
+  src/multibody_builder.cpp
+  src/soft_body.cpp
   src/triangle_mesh.cpp
   src/urdf_model.cpp
   src/world.cpp

@@ -12,8 +12,8 @@
 #include <cassert>
 #include <cmath>
 
-#include "tandem/engine/triangle_mesh.hpp"
 #include "tandem/core/input_error.hpp"
+#include "tandem/engine/triangle_mesh.hpp"
 
 namespace tandem {
 

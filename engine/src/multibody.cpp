@@ -15,7 +15,7 @@ namespace tandem {
 using detail::to_bt;
 using detail::to_eigen;
 
-MultiBody::~MultiBody() { delete body_; }
+MultiBody::~MultiBody() = default;
 
 int MultiBody::dof_index(std::string_view joint_name) const {
   return model_.dof_of_joint(model_.joint_index(joint_name));

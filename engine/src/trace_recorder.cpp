@@ -5,8 +5,8 @@
 #include <cmath>
 #include <limits>
 
-#include "tandem/engine/atomic_file.hpp"
 #include "tandem/core/input_error.hpp"
+#include "tandem/engine/atomic_file.hpp"
 
 namespace tandem {
 

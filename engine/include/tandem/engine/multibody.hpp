@@ -90,15 +90,17 @@ class MultiBody {
 
   std::string name_;
   UrdfModel model_;
-  btMultiBody* body_ = nullptr;  // owned by MultiBody, registered in the world
+  // Destroyed in reverse order: constraints and colliders (which refer to the body) before it.
+  // The World removes all three from the Bullet world before any of them is destroyed.
+  std::unique_ptr<btMultiBody> body_;
+  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders_;
+  std::vector<std::unique_ptr<btMultiBodyConstraint>> limits_;  // joint limits and friction
   std::vector<Eigen::Isometry3d> X_CL_;
   std::vector<int> dof_links_;  // Bullet link index of each dof
   std::vector<double> dof_damping_;
   std::vector<double> dof_effort_;  // 0: no limit
   Eigen::VectorXd tau_commanded_;   // summed add_joint_torques() of the coming step
   Eigen::VectorXd tau_applied_;
-  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders_;
-  std::vector<std::unique_ptr<btMultiBodyConstraint>> limits_;  // joint limits and friction
 };
 
 }  // namespace tandem
