@@ -8,6 +8,7 @@
 #include <cassert>
 
 #include "bullet_shapes.hpp"
+#include "multibody_detail.hpp"
 #include "tandem/core/input_error.hpp"
 
 namespace tandem {
@@ -96,17 +97,12 @@ Eigen::Isometry3d MultiBody::link_pose(int link) const {
 
 void MultiBody::link_velocity(int link, Eigen::Vector3d& v_W, Eigen::Vector3d& w_W) const {
   assert(link >= 0 && link < num_links());
-  const std::size_t n = static_cast<std::size_t>(body_->getNumLinks()) + 1;
-  btAlignedObjectArray<btVector3> omega;
-  btAlignedObjectArray<btVector3> vel;
-  omega.resize(static_cast<int>(n));
-  vel.resize(static_cast<int>(n));
-  body_->compTreeLinkVelocities(&omega[0], &vel[0]);
-  // Index 0 is the base, i + 1 link i; both in the local (centre-of-mass) frame.
-  const int b = bullet_link(link);
+  btVector3 omega_C;
+  btVector3 v_C;
+  detail::link_com_velocity_local(*body_, bullet_link(link), omega_C, v_C);
   const Eigen::Matrix3d R = com_pose(link).linear();
-  const Eigen::Vector3d w = R * to_eigen(omega[b + 1]);
-  const Eigen::Vector3d v_com = R * to_eigen(vel[b + 1]);
+  const Eigen::Vector3d w = R * to_eigen(omega_C);
+  const Eigen::Vector3d v_com = R * to_eigen(v_C);
   const Eigen::Vector3d p_CL_W = R * X_CL_[static_cast<std::size_t>(link)].translation();
   w_W = w;
   v_W = v_com + w.cross(p_CL_W);
@@ -128,10 +124,8 @@ bool MultiBody::is_in_subtree(int link, int ancestor) const {
 }
 
 void MultiBody::refresh_kinematics() {
-  btAlignedObjectArray<btQuaternion> world_to_local;
-  btAlignedObjectArray<btVector3> local_origin;
-  body_->forwardKinematics(world_to_local, local_origin);
-  body_->updateCollisionObjectWorldTransforms(world_to_local, local_origin);
+  body_->forwardKinematics(scratch_->world_to_local, scratch_->local_origin);
+  body_->updateCollisionObjectWorldTransforms(scratch_->world_to_local, scratch_->local_origin);
 }
 
 void MultiBody::apply_joint_torques() {

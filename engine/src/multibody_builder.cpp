@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "multibody_detail.hpp"
 #include "world_impl.hpp"
 
 namespace tandem {
@@ -186,6 +187,7 @@ MultiBodyHandle World::add_multibody(const UrdfModel& model, const Eigen::Isomet
   for (const auto& constraint : mb->limits_) w.addMultiBodyConstraint(constraint.get());
   mb->tau_commanded_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(mb->dof_links_.size()));
   mb->tau_applied_ = mb->tau_commanded_;
+  mb->scratch_ = std::make_unique<detail::KinematicsScratch>(num_links);
   mb->refresh_kinematics();
   multibodies_.push_back(std::move(mb));
   return MultiBodyHandle{static_cast<int>(multibodies_.size()) - 1};

@@ -15,6 +15,10 @@ class btMultiBodyConstraint;
 
 namespace tandem {
 
+namespace detail {
+struct KinematicsScratch;
+}  // namespace detail
+
 /// Index of a multibody in its World.
 struct MultiBodyHandle {
   int index = -1;
@@ -64,6 +68,7 @@ class MultiBody {
   /// X_WC: pose of link `link`'s Bullet centre-of-mass frame (principal axes) in W.
   Eigen::Isometry3d com_pose(int link) const;
   /// Velocity of link `link`'s frame origin [m/s] and its angular velocity [rad/s], both in W.
+  /// Walks the chain from the base on the stack: allocates nothing.
   void link_velocity(int link, Eigen::Vector3d& v_W, Eigen::Vector3d& w_W) const;
   /// X_WBase of the root link frame.
   Eigen::Isometry3d base_pose() const { return link_pose(0); }
@@ -85,7 +90,7 @@ class MultiBody {
  private:
   friend class World;
   MultiBody() = default;
-  void refresh_kinematics();
+  void refresh_kinematics();   // link frames and collider transforms from q; allocates nothing
   void apply_joint_torques();  // saturated commands and damping, before each step
 
   std::string name_;
@@ -101,6 +106,7 @@ class MultiBody {
   std::vector<double> dof_effort_;  // 0: no limit
   Eigen::VectorXd tau_commanded_;   // summed add_joint_torques() of the coming step
   Eigen::VectorXd tau_applied_;
+  std::unique_ptr<detail::KinematicsScratch> scratch_;  // refresh_kinematics() arrays
 };
 
 }  // namespace tandem
