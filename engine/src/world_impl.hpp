@@ -94,6 +94,18 @@ struct World::Sensor {
   int link = -1;
   Eigen::Isometry3d X_LS = Eigen::Isometry3d::Identity();
   std::vector<char> on_tool;  // per model link: the link or distal to it
+  // The tool's links (model indices, parents first: tool_links[0] == link), their Bullet mass
+  // [kg] and principal inertia [kg m^2] (in the link's COM frame C).
+  std::vector<int> tool_links;
+  std::vector<double> mass_kg;
+  std::vector<Eigen::Vector3d> inertia_C;
+  std::vector<int> slot;  // per model link: index into tool_links, or -1
+  // Velocities of the tool links: angular and of the COM, in C (this step, scratch of the
+  // recursion), and in W (the previous step, for the rates of change of momentum).
+  std::vector<Eigen::Vector3d> w_C;
+  std::vector<Eigen::Vector3d> v_C;
+  std::vector<Eigen::Vector3d> w_W_previous;
+  std::vector<Eigen::Vector3d> v_W_previous;
   Wrench wrench_S = Wrench::Zero();
 };
 

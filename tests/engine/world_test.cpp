@@ -234,24 +234,37 @@ TEST(World, WristSensorReadsWeightOfGraspedBox) {
   const Wrench& w_S = world.sensor_wrench(sensor);
   const Eigen::Isometry3d X_WS = arm.link_pose(flange) * X_LS;
   const Eigen::Vector3d f_W = X_WS.linear() * w_S.head<3>();
-  const Eigen::Vector3d weight_W(0.0, 0.0, -mass * kG);
+  // The tool is the massless flange, the 0.5 kg hand and the box welded to it.
+  const double hand_kg = 0.5;
+  const Eigen::Vector3d weight_W(0.0, 0.0, -(mass + hand_kg) * kG);
   // Static after 3 s of damped holding: the weld carries exactly the box's weight; 1 % is the
   // acceptance bound of the requirement (the residual motion is far smaller).
   EXPECT_NEAR((f_W - weight_W).norm() / weight_W.norm(), 0.0, 0.01) << f_W.transpose();
-  EXPECT_NEAR(w_S.head<3>().norm(), mass * kG, 0.01 * mass * kG);
-  // Torque about S's origin: r x F with r from S to the box's centre of mass.
+  EXPECT_NEAR(w_S.head<3>().norm(), (mass + hand_kg) * kG, 0.01 * mass * kG);
+  // Torque about S's origin: r x F for the box's and the hand's weights, r from S to each CoM.
   const Eigen::Vector3d r_W = world.body_pose(box).translation() - X_WS.translation();
+  const Eigen::Vector3d r_hand_W = arm.com_pose(hand).translation() - X_WS.translation();
+  const Eigen::Vector3d expected_tau_W = r_W.cross(Eigen::Vector3d(0, 0, -mass * kG)) +
+                                         r_hand_W.cross(Eigen::Vector3d(0, 0, -hand_kg * kG));
   const Eigen::Vector3d tau_W = X_WS.linear() * w_S.tail<3>();
-  EXPECT_LT((tau_W - r_W.cross(weight_W)).norm(), 0.01 * r_W.norm() * mass * kG)
-      << tau_W.transpose() << " vs " << r_W.cross(weight_W).transpose();
+  EXPECT_LT((tau_W - expected_tau_W).norm(), 0.01 * r_W.norm() * mass * kG)
+      << tau_W.transpose() << " vs " << expected_tau_W.transpose();
 
   world.release(grasp);
   EXPECT_FALSE(world.is_held(grasp));
   const double z0 = world.body_pose(box).translation().z();
   hold(world, h, q0, 100);
-  EXPECT_LT(world.sensor_wrench(sensor).head<3>().norm(), 1e-9);
   // Free fall for 0.1 s: 4.9 cm, minus the semi-implicit Euler offset (g t dt / 2 = 0.5 mm).
   EXPECT_NEAR(z0 - world.body_pose(box).translation().z(), 0.5 * kG * 0.01, 1e-3);
+  // Once the arm has settled without the box, the sensor reads the hand alone: its weight.
+  hold(world, h, q0, 2000);
+  const Eigen::Isometry3d X_WS_after = arm.link_pose(flange) * X_LS;
+  const Vector6d hand_only =
+      gravity_wrench_S(hand_kg, X_WS_after.inverse() * arm.com_pose(hand).translation(),
+                       X_WS_after.linear(), world.params().gravity_W);
+  // Settled as above: 1 % of the hand's weight bounds the residual motion.
+  EXPECT_LT((world.sensor_wrench(sensor) - hand_only).norm(), 0.01 * hand_kg * kG)
+      << world.sensor_wrench(sensor).transpose();
 }
 
 TEST(World, WristSensorReadsContactWeight) {
@@ -271,8 +284,9 @@ TEST(World, WristSensorReadsContactWeight) {
   const SensorHandle sensor = world.add_ft_sensor(h, hand, Eigen::Isometry3d::Identity());
   hold(world, h, q0, 2000);
   const Eigen::Vector3d f_W = arm.link_pose(hand).linear() * world.sensor_wrench(sensor).head<3>();
-  // Resting contact: sum of contact impulses / dt equals the weight; 1 % as above.
-  EXPECT_NEAR(f_W.z(), -mass * kG, 0.01 * mass * kG) << f_W.transpose();
+  // Resting contact: sum of contact impulses / dt equals the plate's weight, and the hand (the
+  // tool, 0.5 kg) adds its own; 1 % as above.
+  EXPECT_NEAR(f_W.z(), -(mass + 0.5) * kG, 0.01 * mass * kG) << f_W.transpose();
   EXPECT_NEAR(f_W.head<2>().norm(), 0.0, 0.01 * mass * kG);
   EXPECT_GT(world.body_pose(plate).translation().z(), X_WHand.translation().z());
 }
@@ -393,9 +407,9 @@ TEST(World, CarpetHangingFromAGraspedHandleLoadsTheWristSensor) {
   const SensorHandle sensor = world.add_ft_sensor(h, hand, Eigen::Isometry3d::Identity());
   hold(world, h, q0, 3000);
   const Eigen::Vector3d f_W = arm.link_pose(hand).linear() * world.sensor_wrench(sensor).head<3>();
-  // The weld carries bar and cloth: (0.1 + 0.2) kg g = 2.94 N; the anchored cloth still sways a
-  // little after 3 s (damped), so 3 % instead of the 1 % of a rigid load.
-  const double load_n = (bar_kg + cloth.mass_kg) * kG;
+  // The weld carries bar and cloth: (0.1 + 0.2) kg g = 2.94 N, the hand adds its 0.5 kg; the
+  // anchored cloth still sways a little after 3 s (damped), so 3 % instead of 1 % of the load.
+  const double load_n = (bar_kg + cloth.mass_kg + 0.5) * kG;
   EXPECT_NEAR(f_W.z(), -load_n, 0.03 * load_n) << f_W.transpose();
   EXPECT_LT(world.soft_node_position(patch, 0).z(), p_bar.z());
 }

@@ -156,8 +156,14 @@ TEST(BulletConsistency, ImpedanceLwrPressingOnTableSettlesAtPredictedForce) {
     body.add_joint_torques(tau);
     ASSERT_TRUE(world.step()) << world.status().to_string();
   }
-  const Wrench& F_S = world.sensor_wrench(sensor);
-  const Eigen::Vector3d F_W = body.link_pose(pad).linear() * F_S.head<3>();
+  // The sensor also reads the pad's own weight (the tool is the pad): subtract it.
+  const Eigen::Isometry3d X_WPad = body.link_pose(pad);
+  const Wrench F_S =
+      world.sensor_wrench(sensor) -
+      gravity_wrench_S(urdf.links[static_cast<std::size_t>(pad)].mass_kg,
+                       X_WPad.inverse() * body.com_pose(pad).translation(), X_WPad.linear(),
+                       world.params().gravity_W);
+  const Eigen::Vector3d F_W = X_WPad.linear() * F_S.head<3>();
   const double predicted_n = params.stiffness_n_per_m.z() * depth_m;  // 30 N
   // The table pushes the pad up with the predicted force, within 2 %.
   EXPECT_NEAR(F_W.z(), predicted_n, 0.02 * predicted_n) << F_W.transpose();

@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "tandem/core/spatial.hpp"
 #include "tandem/core/status.hpp"
 #include "tandem/engine/multibody.hpp"
 #include "tandem/engine/urdf_model.hpp"
@@ -59,8 +60,15 @@ struct SoftBodyHandle {
   int index = -1;
 };
 
-/// A wrench [F; tau]: force [N] then torque [N m].
-using Wrench = Eigen::Matrix<double, 6, 1>;
+/// A wrench [F; tau]: force [N] then torque [N m] (the same type as Vector6d).
+using Wrench = Vector6d;
+
+/// The static reading of a wrist F/T sensor (World::sensor_wrench) that carries only a tool of
+/// `mass_kg` with its centre of mass at p_SCom_S [m] (from S's origin, in S), with S oriented as
+/// R_WS in W and gravity g_W [m/s^2]: force R_WS^T m g_W, torque p_SCom_S x force, both in S.
+/// Subtract it from a reading to remove the tool's own weight.
+Vector6d gravity_wrench_S(double mass_kg, const Eigen::Vector3d& p_SCom_S,
+                          const Eigen::Matrix3d& R_WS, const Eigen::Vector3d& g_W);
 
 /// Parameters of a rectangular cloth patch (a carpet runner) in the plane of its corners.
 struct SoftPatchParams {
@@ -137,12 +145,27 @@ class World {
   void release(GraspHandle grasp);
   bool is_held(GraspHandle grasp) const;
 
-  /// A force/torque sensor on `link` of `robot` with frame S at X_LS in the link frame. It
-  /// measures the wrench that contacts and grasps apply to the tool: `link` and every link
-  /// distal to it. Reading: sensor_wrench().
+  /// A force/torque sensor on `link` of `robot` with frame S at X_LS in the link frame. The
+  /// tool is `link` with every link distal to it and the bodies welded to those by grasps; the
+  /// sensor reads what a real one between the tool and the rest of the arm reads: the wrench
+  /// the tool exerts on the sensor. Reading: sensor_wrench().
   SensorHandle add_ft_sensor(MultiBodyHandle robot, int link, const Eigen::Isometry3d& X_LS);
-  /// The noiseless wrench of the last step, force and torque about S's origin, both in S.
-  /// Computed from contact impulses / dt and grasp constraint impulses / dt.
+  /// The noiseless reading of the last step, force [N] and torque about S's origin [N m], both
+  /// in S, signed as the wrench applied to the tool (a tool hanging at rest reads its weight,
+  /// m g, pointing down; a table pushing the tool up reads an upward force):
+  ///
+  ///   F = sum of contact forces on tool links (impulse / dt)
+  ///     + sum of grasp weld forces on tool links (constraint impulse / dt; they carry the
+  ///       grasped bodies' weight, contacts and inertia)
+  ///     + sum over tool links of m_i (g - a_i)
+  ///   tau = the moments of those forces about S's origin - sum of (I_i w_i' + w_i x I_i w_i)
+  ///
+  /// with a_i the acceleration of link i's centre of mass and w_i its angular velocity, the
+  /// rates taken between the velocities of this step and the last (Bullet's semi-implicit Euler
+  /// updates velocities by one acceleration per step), I_i its inertia about its centre of mass
+  /// in W. So a tool at rest reads its weight (gravity_wrench_S), an accelerated free tool
+  /// reads -m a, and a tool pressed on a table reads the contact force plus its weight. A
+  /// set_joint_velocities() call between steps shows up as a one-step acceleration.
   const Wrench& sensor_wrench(SensorHandle sensor) const;
 
   /// A cloth patch; its nodes stay free unless anchored.
