@@ -6,6 +6,7 @@ add_library(tandem_engine STATIC
   src/ft_sensor.cpp
   src/ft_noise.cpp
   src/geometry_scene.cpp
+  src/joint_velocity_limit.cpp
   src/link_weld_constraint.cpp
   src/multibody.cpp
   src/multibody_builder.cpp

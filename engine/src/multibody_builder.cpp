@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "joint_velocity_limit.hpp"
 #include "multibody_detail.hpp"
 #include "world_impl.hpp"
 
@@ -176,6 +177,10 @@ MultiBodyHandle World::add_multibody(const UrdfModel& model, const Eigen::Isomet
       auto friction =
           std::make_unique<btMultiBodyJointMotor>(body, b, 0.0, joint.friction * params_.step_s);
       mb->limits_.push_back(std::move(friction));
+    }
+    // URDF <limit velocity="V">: |qdot| <= V, a hard unilateral velocity constraint (0: none).
+    if (joint.type != JointType::kFixed && joint.velocity > 0.0) {
+      mb->limits_.push_back(std::make_unique<detail::JointVelocityLimit>(body, b, joint.velocity));
     }
   }
   btSoftMultiBodyDynamicsWorld& w = *impl_->world;

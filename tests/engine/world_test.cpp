@@ -2,13 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <ostream>
 #include <vector>
 
-#include "tandem/engine/triangle_mesh.hpp"
 #include "tandem/core/input_error.hpp"
+#include "tandem/engine/triangle_mesh.hpp"
 
 namespace tandem {
 
@@ -510,6 +511,95 @@ TEST(World, EffortLimitSaturatesTheCommandedTorque) {
   EXPECT_EQ(pendulum.applied_joint_torques()[0], 0.5);
   ASSERT_TRUE(world.step());
   EXPECT_EQ(pendulum.applied_joint_torques()[0], 0.0);
+}
+
+TEST(World, VelocityLimitSaturatesADrivenJoint) {
+  // No gravity: 50 N m on I = 0.254 kg m^2 accelerates at 197 rad/s^2, past 2 rad/s in 11 ms.
+  World world(WorldParams{.gravity_W = Eigen::Vector3d::Zero()});
+  const MultiBodyHandle h = world.add_multibody(
+      pendulum_with("<limit effort=\"0\" velocity=\"2\"/>"), Eigen::Isometry3d::Identity(), true);
+  MultiBody& pendulum = world.multibody(h);
+  // The velocity row is the only row of this multibody, so one solver iteration solves it
+  // exactly: the rate ends each step at the limit up to rounding (1e-12 rad/s).
+  double q_before = 0.0;
+  for (int i = 0; i < 200; ++i) {
+    pendulum.add_joint_torques(Eigen::VectorXd::Constant(1, 50.0));
+    ASSERT_TRUE(world.step());
+    EXPECT_LE(pendulum.joint_velocities()[0], 2.0 + 1e-12) << "step " << i;
+    if (i == 99) q_before = pendulum.joint_positions()[0];
+  }
+  EXPECT_NEAR(pendulum.joint_velocities()[0], 2.0, 1e-12);
+  // Saturated, the joint advances by limit * dt per step: 100 steps, 0.2 rad.
+  EXPECT_NEAR(pendulum.joint_positions()[0] - q_before, 0.2, 1e-9);
+  // And the other way.
+  for (int i = 0; i < 200; ++i) {
+    pendulum.add_joint_torques(Eigen::VectorXd::Constant(1, -50.0));
+    ASSERT_TRUE(world.step());
+    EXPECT_GE(pendulum.joint_velocities()[0], -2.0 - 1e-12) << "step " << i;
+  }
+  EXPECT_NEAR(pendulum.joint_velocities()[0], -2.0, 1e-12);
+  // Without the limit the same torque would have reached 197 rad/s^2 * 0.1 s = 19.7 rad/s.
+}
+
+TEST(World, BelowItsVelocityLimitAJointMovesExactlyAsWithoutIt) {
+  // Released from the horizontal, the pendulum peaks at sqrt(2 m g l / I) = 6.2 rad/s: a limit
+  // of 7 rad/s never binds, and the run is bit-identical to one without a limit.
+  auto run = [](const UrdfModel& model) {
+    World world;
+    const MultiBodyHandle h = world.add_multibody(model, Eigen::Isometry3d::Identity(), true);
+    MultiBody& pendulum = world.multibody(h);
+    pendulum.set_joint_positions(Eigen::VectorXd::Constant(1, std::numbers::pi / 2.0));
+    std::vector<double> state;
+    double peak = 0.0;
+    for (int i = 0; i < 2000; ++i) {
+      EXPECT_TRUE(world.step());
+      state.push_back(pendulum.joint_positions()[0]);
+      state.push_back(pendulum.joint_velocities()[0]);
+      peak = std::max(peak, std::abs(pendulum.joint_velocities()[0]));
+    }
+    EXPECT_GT(peak, 6.0);
+    return state;
+  };
+  const std::vector<double> limited = run(pendulum_with("<limit effort=\"0\" velocity=\"7\"/>"));
+  const std::vector<double> free = run(pendulum_with(""));
+  ASSERT_EQ(limited.size(), free.size());
+  for (std::size_t i = 0; i < free.size(); ++i) ASSERT_EQ(limited[i], free[i]) << "entry " << i;
+
+  // The same for arm2 (limits 3 rad/s) held by a PD law against gravity on the ground with a
+  // box in its hand: contacts, a grasp and joint-limit rows share the solver with the limit.
+  auto run_arm = [](const UrdfModel& model) {
+    World world;
+    world.add_ground();
+    const MultiBodyHandle h = world.add_multibody(model, Eigen::Isometry3d::Identity(), true);
+    MultiBody& arm = world.multibody(h);
+    arm.set_joint_positions(Eigen::Vector2d(0.5, -0.9));
+    const int hand = arm.link_index("hand");
+    const BodyHandle box = world.add_box("box", Eigen::Vector3d(0.1, 0.1, 0.1), 1.0,
+                                         arm.link_pose(hand) * translation(0.04, 0.0, -0.07));
+    world.make_grasp(h, hand, box);
+    std::vector<double> state;
+    double peak = 0.0;
+    for (int i = 0; i < 1000; ++i) {
+      // The set-point swings at up to 1.5 rad/s, half the limit.
+      const Eigen::Vector2d q0(0.5 + 0.3 * std::sin(0.005 * i), -0.9);
+      arm.add_joint_torques(1000.0 * (q0 - arm.joint_positions()) - 20.0 * arm.joint_velocities());
+      EXPECT_TRUE(world.step());
+      for (double x : arm.joint_velocities()) state.push_back(x);
+      for (int k = 0; k < 3; ++k) state.push_back(world.body_pose(box).translation()[k]);
+      peak = std::max(peak, arm.joint_velocities().cwiseAbs().maxCoeff());
+    }
+    EXPECT_GT(peak, 1.0);
+    EXPECT_LT(peak, 3.0);
+    return state;
+  };
+  const UrdfModel arm = load_urdf(data("arm2.urdf"));
+  ASSERT_EQ(arm.joints[0].velocity, 3.0);
+  UrdfModel unlimited = arm;
+  for (UrdfJoint& j : unlimited.joints) j.velocity = 0.0;
+  const std::vector<double> a = run_arm(arm);
+  const std::vector<double> b = run_arm(unlimited);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i], b[i]) << "arm entry " << i;
 }
 
 TEST(World, BadInputIsRejected) {
