@@ -1,42 +1,20 @@
-// World::step and the sensor noise model allocate nothing through operator new once a scene has
-// warmed up. (Bullet's own buffers use btAlignedAlloc/malloc and are not counted here; they
-// grow only when contacts or constraints increase.)
+// World::step, the F/T sensors, link velocities, kinematics refreshes and the sensor noise model
+// allocate nothing once a scene has warmed up: malloc is counted
+// (tests/support/malloc_counter.hpp), which covers operator new, Eigen and Bullet's btAlignedAlloc
+// alike. Bullet's arrays grow only when contacts or constraints increase; the warm-up lets them
+// reach their size.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
+#include <cmath>
 #include <random>
 #include <vector>
 
+#include "malloc_counter.hpp"
 #include "tandem/engine/ft_noise.hpp"
 #include "tandem/engine/world.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  if (g_counting.load()) ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-
 namespace tandem {
 namespace {
-
-class CountAllocations {
- public:
-  CountAllocations() {
-    g_allocations = 0;
-    g_counting = true;
-  }
-  ~CountAllocations() { g_counting = false; }
-  long count() const { return g_allocations.load(); }
-};
 
 Eigen::Isometry3d translation(double x, double y, double z) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
@@ -44,54 +22,86 @@ Eigen::Isometry3d translation(double x, double y, double z) {
   return X;
 }
 
-TEST(NoAllocation, WorldStepWithGraspSensorAndContacts) {
+TEST(NoAllocation, WorldStepWithTwoRobotsGraspsSensorsContactsAndACloth) {
   const UrdfModel model =
       load_urdf(std::filesystem::path(TANDEM_SOURCE_DIR) / "tests/engine/data/arm2.urdf");
   World world;
   world.add_ground();
-  const MultiBodyHandle h = world.add_multibody(model, Eigen::Isometry3d::Identity(), true);
-  MultiBody& arm = world.multibody(h);
+  // Two arms facing each other 1.2 m apart, each with a wrist sensor; the left one holds a box,
+  // the right one a bar from which a cloth hangs onto the floor.
+  const MultiBodyHandle left =
+      world.add_multibody(model, Eigen::Isometry3d::Identity(), true, "left");
+  Eigen::Isometry3d X_WRight = translation(1.2, 0.0, 0.0);
+  X_WRight.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const MultiBodyHandle right = world.add_multibody(model, X_WRight, true, "right");
   const Eigen::Vector2d q0(0.5, -0.9);
-  arm.set_joint_positions(q0);
-  const int hand = arm.link_index("hand");
+  std::vector<MultiBody*> arms = {&world.multibody(left), &world.multibody(right)};
+  for (MultiBody* arm : arms) arm->set_joint_positions(q0);
+  const int hand = arms[0]->link_index("hand");
   const BodyHandle box = world.add_box("box", Eigen::Vector3d(0.1, 0.1, 0.1), 2.0,
-                                       arm.link_pose(hand) * translation(0.04, 0.0, -0.07));
-  world.make_grasp(h, hand, box);
-  world.add_box("crate", Eigen::Vector3d(0.2, 0.2, 0.2), 1.0, translation(-0.5, 0.0, 0.1));
-  const SensorHandle sensor = world.add_ft_sensor(h, hand, Eigen::Isometry3d::Identity());
+                                       arms[0]->link_pose(hand) * translation(0.04, 0.0, -0.07));
+  world.make_grasp(left, hand, box);
+  const Eigen::Vector3d p_bar = arms[1]->link_pose(hand) * Eigen::Vector3d(0.04, 0.0, -0.04);
+  const BodyHandle bar = world.add_box("bar", Eigen::Vector3d(0.02, 0.3, 0.02), 0.1,
+                                       translation(p_bar.x(), p_bar.y(), p_bar.z()));
+  world.make_grasp(right, hand, bar);
+  SoftPatchParams cloth;
+  cloth.corner00_W = p_bar + Eigen::Vector3d(0.0, -0.15, -0.011);
+  cloth.corner01_W = p_bar + Eigen::Vector3d(0.0, 0.15, -0.011);
+  cloth.corner10_W = cloth.corner00_W + Eigen::Vector3d(0.0, 0.0, -0.3);
+  cloth.corner10_W.z() = 0.01;
+  cloth.nodes_x = 6;
+  cloth.nodes_y = 4;
+  cloth.mass_kg = 0.2;
+  cloth.damping = 0.05;
+  const SoftBodyHandle patch = world.add_soft_patch("cloth", cloth);
+  world.anchor_soft_node(patch, cloth.corner00_W, bar);
+  world.anchor_soft_node(patch, cloth.corner01_W, bar);
+  world.add_box("crate", Eigen::Vector3d(0.2, 0.2, 0.2), 1.0, translation(0.6, 0.6, 0.1));
+  const SensorHandle sensors[] = {
+      world.add_ft_sensor(left, hand, Eigen::Isometry3d::Identity()),
+      world.add_ft_sensor(right, arms[1]->link_index("flange"), Eigen::Isometry3d::Identity())};
   Eigen::VectorXd q(2), qd(2), tau(2);
+  Eigen::Vector3d v_W;
+  Eigen::Vector3d w_W;
+  double sum = 0.0;
   auto step = [&] {
-    arm.joint_positions(q);
-    arm.joint_velocities(qd);
-    tau = 1000.0 * (q0 - q) - 20.0 * qd;
-    arm.add_joint_torques(tau);
-    return world.step();
-  };
-  for (int i = 0; i < 500; ++i) ASSERT_TRUE(step());
-  long allocations = 0;
-  double fz = 0.0;
-  {
-    CountAllocations counter;
-    for (int i = 0; i < 500; ++i) {
-      step();
-      fz += world.sensor_wrench(sensor)[2];
+    for (MultiBody* arm : arms) {
+      arm->joint_positions(q);
+      arm->joint_velocities(qd);
+      tau = 1000.0 * (q0 - q) - 20.0 * qd;
+      arm->add_joint_torques(tau);
     }
-    allocations = counter.count();
-  }
-  EXPECT_EQ(allocations, 0);
-  EXPECT_TRUE(std::isfinite(fz));
+    const bool ok = world.step();
+    for (SensorHandle s : sensors) sum += world.sensor_wrench(s)[2];
+    for (MultiBody* arm : arms) {
+      arm->link_velocity(hand, v_W, w_W);
+      sum += v_W.z() + w_W.y();
+      arm->joint_positions(q);
+      arm->set_joint_positions(q);  // same state; runs the kinematics refresh
+    }
+    sum += world.soft_node_position(patch, 3).z();
+    return ok;
+  };
+  for (int i = 0; i < 500; ++i) ASSERT_TRUE(step()) << world.status().to_string();
+  bool ok = true;
+  const long mallocs = test::count_mallocs([&] {
+    for (int i = 0; i < 500; ++i) ok = step() && ok;
+  });
+  EXPECT_TRUE(ok) << world.status().to_string();
+  EXPECT_EQ(mallocs, 0);
+  EXPECT_TRUE(std::isfinite(sum));
 }
 
 TEST(NoAllocation, CounterSeesAllocations) {
-  long allocations = 0;
-  {
-    CountAllocations counter;
+  if (!test::kMallocCounterEnabled)
+    GTEST_SKIP() << "malloc is not countable under AddressSanitizer";
+  const long mallocs = test::count_mallocs([] {
     std::vector<double> v(100, 1.0);
     volatile double sink = v[50];
     (void)sink;
-    allocations = counter.count();
-  }
-  EXPECT_EQ(allocations, 1);
+  });
+  EXPECT_EQ(mallocs, 1);
 }
 
 TEST(NoAllocation, FtNoiseApply) {
@@ -104,13 +114,10 @@ TEST(NoAllocation, FtNoiseApply) {
   std::mt19937_64 rng(3);
   Eigen::Matrix<double, 6, 1> w = Eigen::Matrix<double, 6, 1>::Ones();
   double sum = 0.0;
-  long allocations = 0;
-  {
-    CountAllocations counter;
+  const long mallocs = test::count_mallocs([&] {
     for (int i = 0; i < 1000; ++i) sum += model.apply(w, rng).wrench_S[0];
-    allocations = counter.count();
-  }
-  EXPECT_EQ(allocations, 0);
+  });
+  EXPECT_EQ(mallocs, 0);
   EXPECT_TRUE(std::isfinite(sum));
 }
 
