@@ -2,6 +2,7 @@ add_library(tandem_engine STATIC
   src/atomic_file.cpp
   src/trace_recorder.cpp
   src/bullet_shapes.cpp
+  src/contact_query.cpp
   src/divergence_check.cpp
   src/ft_sensor.cpp
   src/ft_noise.cpp

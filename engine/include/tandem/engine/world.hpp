@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -69,6 +70,35 @@ using Wrench = Vector6d;
 /// Subtract it from a reading to remove the tool's own weight.
 Vector6d gravity_wrench_S(double mass_kg, const Eigen::Vector3d& p_SCom_S,
                           const Eigen::Matrix3d& R_WS, const Eigen::Vector3d& g_W);
+
+/// A body of a World in a contact query: a rigid body, one link of a multibody (a model link
+/// index, 0 the root), or a whole multibody (all its links).
+struct BodyRef {
+  enum class Kind { kRigid, kLink, kMultiBody };
+  Kind kind = Kind::kRigid;
+  int index = -1;  ///< BodyHandle::index (kRigid) or MultiBodyHandle::index
+  int link = -1;   ///< model link index (kLink only)
+
+  BodyRef(BodyHandle body) : kind(Kind::kRigid), index(body.index) {}  // NOLINT: implicit
+  BodyRef(MultiBodyHandle robot) : kind(Kind::kMultiBody), index(robot.index) {}  // NOLINT
+  BodyRef(MultiBodyHandle robot, int link_index)
+      : kind(Kind::kLink), index(robot.index), link(link_index) {}
+};
+
+/// The contacts between two bodies a and b in the last step, from Bullet's contact manifolds:
+/// forces are the solver's impulses / dt, as the F/T sensor reads them. Fixed size: filling
+/// one allocates nothing.
+struct ContactSummary {
+  static constexpr int kMaxPoints = 32;
+  double normal_force_n = 0.0;  ///< sum of the normal forces [N] (>= 0: contacts only push)
+  Eigen::Vector3d friction_force_W = Eigen::Vector3d::Zero();  ///< friction on a [N], in W
+  Eigen::Vector3d force_on_a_W = Eigen::Vector3d::Zero();  ///< normal + friction on a [N], in W
+  /// Contact points that penetrate or carried an impulse (speculative points within Bullet's
+  /// contact margin that did neither are left out).
+  int num_points = 0;
+  /// The first min(num_points, kMaxPoints) of them, on a's surface [m], in W.
+  std::array<Eigen::Vector3d, kMaxPoints> points_W;
+};
 
 /// Parameters of a rectangular cloth patch (a carpet runner) in the plane of its corners.
 struct SoftPatchParams {
@@ -167,6 +197,10 @@ class World {
   /// reads -m a, and a tool pressed on a table reads the contact force plus its weight. A
   /// set_joint_velocities() call between steps shows up as a one-step acceleration.
   const Wrench& sensor_wrench(SensorHandle sensor) const;
+
+  /// The contacts of the last step between `a` and `b` (see ContactSummary); zero when they do
+  /// not touch. Contacts inside one multibody never exist (no self-collision).
+  ContactSummary contact_between(BodyRef a, BodyRef b) const;
 
   /// A cloth patch; its nodes stay free unless anchored.
   SoftBodyHandle add_soft_patch(std::string name, const SoftPatchParams& params);
