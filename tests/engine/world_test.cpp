@@ -2,14 +2,20 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <ostream>
 #include <vector>
 
-#include "tandem/engine/triangle_mesh.hpp"
 #include "tandem/core/input_error.hpp"
+#include "tandem/engine/triangle_mesh.hpp"
 
 namespace tandem {
+
+// Readable failures for Status comparisons.
+void PrintTo(const Status& status, std::ostream* out) { *out << status.to_string(); }
+
 namespace {
 
 constexpr double kG = 9.81;
@@ -176,7 +182,8 @@ TEST(World, NanTorqueStopsTheRunNamingTheJoint) {
   // A NaN shoulder torque poisons both joints within the step; the first in dof order is named.
   world.multibody(h).add_joint_torques(Eigen::Vector2d(std::nan(""), 0.0));
   EXPECT_FALSE(world.step());
-  EXPECT_EQ(world.status(), "diverged:left.shoulder");
+  EXPECT_EQ(world.status(), Status::diverged("left.shoulder"));
+  EXPECT_EQ(world.status().to_string(), "diverged:left.shoulder");
   EXPECT_EQ(world.steps(), 11);
   EXPECT_FALSE(world.step());
   EXPECT_EQ(world.steps(), 11);
@@ -187,9 +194,12 @@ TEST(World, RunawayBodyIsReported) {
   const BodyHandle ball = world.add_sphere("ball", 0.05, 1.0, translation(0, 0, 1));
   world.set_body_velocity(ball, Eigen::Vector3d(49.0, 0, 0), Eigen::Vector3d::Zero());
   EXPECT_TRUE(world.step());
+  EXPECT_EQ(world.status(), Status::ok());
+  EXPECT_FALSE(world.diverged());
   world.set_body_velocity(ball, Eigen::Vector3d(51.0, 0, 0), Eigen::Vector3d::Zero());
   EXPECT_FALSE(world.step());
-  EXPECT_EQ(world.status(), "diverged:ball");
+  EXPECT_EQ(world.status(), Status::diverged("ball"));
+  EXPECT_TRUE(world.diverged());
 }
 
 // Holds arm2 at q0 with a stiff joint-space PD law for `steps` steps.
@@ -199,7 +209,7 @@ void hold(World& world, MultiBodyHandle h, const Eigen::Vector2d& q0, int steps)
     const Eigen::VectorXd tau =
         1000.0 * (q0 - arm.joint_positions()) - 20.0 * arm.joint_velocities();
     arm.add_joint_torques(tau);
-    ASSERT_TRUE(world.step()) << world.status();
+    ASSERT_TRUE(world.step()) << world.status().to_string();
   }
 }
 
@@ -225,24 +235,37 @@ TEST(World, WristSensorReadsWeightOfGraspedBox) {
   const Wrench& w_S = world.sensor_wrench(sensor);
   const Eigen::Isometry3d X_WS = arm.link_pose(flange) * X_LS;
   const Eigen::Vector3d f_W = X_WS.linear() * w_S.head<3>();
-  const Eigen::Vector3d weight_W(0.0, 0.0, -mass * kG);
+  // The tool is the massless flange, the 0.5 kg hand and the box welded to it.
+  const double hand_kg = 0.5;
+  const Eigen::Vector3d weight_W(0.0, 0.0, -(mass + hand_kg) * kG);
   // Static after 3 s of damped holding: the weld carries exactly the box's weight; 1 % is the
   // acceptance bound of the requirement (the residual motion is far smaller).
   EXPECT_NEAR((f_W - weight_W).norm() / weight_W.norm(), 0.0, 0.01) << f_W.transpose();
-  EXPECT_NEAR(w_S.head<3>().norm(), mass * kG, 0.01 * mass * kG);
-  // Torque about S's origin: r x F with r from S to the box's centre of mass.
+  EXPECT_NEAR(w_S.head<3>().norm(), (mass + hand_kg) * kG, 0.01 * mass * kG);
+  // Torque about S's origin: r x F for the box's and the hand's weights, r from S to each CoM.
   const Eigen::Vector3d r_W = world.body_pose(box).translation() - X_WS.translation();
+  const Eigen::Vector3d r_hand_W = arm.com_pose(hand).translation() - X_WS.translation();
+  const Eigen::Vector3d expected_tau_W = r_W.cross(Eigen::Vector3d(0, 0, -mass * kG)) +
+                                         r_hand_W.cross(Eigen::Vector3d(0, 0, -hand_kg * kG));
   const Eigen::Vector3d tau_W = X_WS.linear() * w_S.tail<3>();
-  EXPECT_LT((tau_W - r_W.cross(weight_W)).norm(), 0.01 * r_W.norm() * mass * kG)
-      << tau_W.transpose() << " vs " << r_W.cross(weight_W).transpose();
+  EXPECT_LT((tau_W - expected_tau_W).norm(), 0.01 * r_W.norm() * mass * kG)
+      << tau_W.transpose() << " vs " << expected_tau_W.transpose();
 
   world.release(grasp);
   EXPECT_FALSE(world.is_held(grasp));
   const double z0 = world.body_pose(box).translation().z();
   hold(world, h, q0, 100);
-  EXPECT_LT(world.sensor_wrench(sensor).head<3>().norm(), 1e-9);
   // Free fall for 0.1 s: 4.9 cm, minus the semi-implicit Euler offset (g t dt / 2 = 0.5 mm).
   EXPECT_NEAR(z0 - world.body_pose(box).translation().z(), 0.5 * kG * 0.01, 1e-3);
+  // Once the arm has settled without the box, the sensor reads the hand alone: its weight.
+  hold(world, h, q0, 2000);
+  const Eigen::Isometry3d X_WS_after = arm.link_pose(flange) * X_LS;
+  const Vector6d hand_only =
+      gravity_wrench_S(hand_kg, X_WS_after.inverse() * arm.com_pose(hand).translation(),
+                       X_WS_after.linear(), world.params().gravity_W);
+  // Settled as above: 1 % of the hand's weight bounds the residual motion.
+  EXPECT_LT((world.sensor_wrench(sensor) - hand_only).norm(), 0.01 * hand_kg * kG)
+      << world.sensor_wrench(sensor).transpose();
 }
 
 TEST(World, WristSensorReadsContactWeight) {
@@ -262,8 +285,9 @@ TEST(World, WristSensorReadsContactWeight) {
   const SensorHandle sensor = world.add_ft_sensor(h, hand, Eigen::Isometry3d::Identity());
   hold(world, h, q0, 2000);
   const Eigen::Vector3d f_W = arm.link_pose(hand).linear() * world.sensor_wrench(sensor).head<3>();
-  // Resting contact: sum of contact impulses / dt equals the weight; 1 % as above.
-  EXPECT_NEAR(f_W.z(), -mass * kG, 0.01 * mass * kG) << f_W.transpose();
+  // Resting contact: sum of contact impulses / dt equals the plate's weight, and the hand (the
+  // tool, 0.5 kg) adds its own; 1 % as above.
+  EXPECT_NEAR(f_W.z(), -(mass + 0.5) * kG, 0.01 * mass * kG) << f_W.transpose();
   EXPECT_NEAR(f_W.head<2>().norm(), 0.0, 0.01 * mass * kG);
   EXPECT_GT(world.body_pose(plate).translation().z(), X_WHand.translation().z());
 }
@@ -275,7 +299,7 @@ TEST(World, ConvexCupRestsOnStaticMeshTable) {
   world.add_mesh_body("table", load_mesh(meshes / "table.obj"), 0.0, Eigen::Isometry3d::Identity());
   const BodyHandle cup =
       world.add_mesh_body("cup", load_mesh(meshes / "cup.obj"), 0.3, translation(0.1, 0.05, 0.9));
-  for (int i = 0; i < 1500; ++i) ASSERT_TRUE(world.step()) << world.status();
+  for (int i = 0; i < 1500; ++i) ASSERT_TRUE(world.step()) << world.status().to_string();
   // The cup's origin is its bottom, the table top is at 0.76 m. Both shapes carry a 1 mm
   // collision margin and contacts settle with sub-millimetre penetration: 3 mm bound.
   const Eigen::Vector3d p = world.body_pose(cup).translation();
@@ -299,7 +323,7 @@ TEST(World, SoftPatchFallsFreelyWithItsAnchorAndRestsOnTheGround) {
       world.add_box("handle", Eigen::Vector3d(0.04, 0.4, 0.04), 0.2, translation(0.0, 0.2, 1.03));
   world.anchor_soft_node(carpet, Eigen::Vector3d(0.0, 0.2, 1.0), handle);
   const int steps = 300;
-  for (int i = 0; i < steps; ++i) ASSERT_TRUE(world.step()) << world.status();
+  for (int i = 0; i < steps; ++i) ASSERT_TRUE(world.step()) << world.status().to_string();
   const double t = steps * world.params().step_s;
   double mean_z = 0.0;
   for (int n = 0; n < world.soft_node_count(carpet); ++n) {
@@ -310,7 +334,7 @@ TEST(World, SoftPatchFallsFreelyWithItsAnchorAndRestsOnTheGround) {
   // and the patch's internal sagging below a few mm.
   EXPECT_NEAR(mean_z, 1.0 - 0.5 * kG * t * t, 5e-3);
   EXPECT_NEAR(world.body_pose(handle).translation().z(), 1.03 - 0.5 * kG * t * t, 5e-3);
-  for (int i = 0; i < 2000; ++i) ASSERT_TRUE(world.step()) << world.status();
+  for (int i = 0; i < 2000; ++i) ASSERT_TRUE(world.step()) << world.status().to_string();
   for (int n = 0; n < world.soft_node_count(carpet); ++n) {
     const double z = world.soft_node_position(carpet, n).z();
     // On the ground (collision margin 5 mm) or draped over the 4 cm handle.
@@ -326,7 +350,7 @@ TEST(World, FloatingMultibodyWithMeshColliderRestsOnGround) {
   World world;
   world.add_ground();
   const MultiBodyHandle h = world.add_multibody(model, translation(0.0, 0.0, 0.3), false);
-  for (int i = 0; i < 1500; ++i) ASSERT_TRUE(world.step()) << world.status();
+  for (int i = 0; i < 1500; ++i) ASSERT_TRUE(world.step()) << world.status().to_string();
   // The box mesh is centred on its origin and 0.15 m tall: it rests at z = 0.075 m, within the
   // 1 mm hull margin and the contact's settling penetration (3 mm bound, as for the cup).
   const Eigen::Isometry3d X_WC = world.multibody(h).base_pose();
@@ -343,7 +367,7 @@ TEST(World, ContactStiffnessActsPerContactPoint) {
   const double mass = 1.0;
   const BodyHandle box =
       world.add_box("box", Eigen::Vector3d(0.2, 0.2, 0.1), mass, translation(0.0, 0.0, 0.05), soft);
-  for (int i = 0; i < 3000; ++i) ASSERT_TRUE(world.step()) << world.status();
+  for (int i = 0; i < 3000; ++i) ASSERT_TRUE(world.step()) << world.status().to_string();
   // Four corner contacts, each k = 2000 N/m against the rigid floor (series combination with an
   // unset, effectively infinite stiffness): sinking m g / (4 k) = 1.23 mm. 10 % allows for the
   // contact points sitting slightly inside the corners.
@@ -384,9 +408,9 @@ TEST(World, CarpetHangingFromAGraspedHandleLoadsTheWristSensor) {
   const SensorHandle sensor = world.add_ft_sensor(h, hand, Eigen::Isometry3d::Identity());
   hold(world, h, q0, 3000);
   const Eigen::Vector3d f_W = arm.link_pose(hand).linear() * world.sensor_wrench(sensor).head<3>();
-  // The weld carries bar and cloth: (0.1 + 0.2) kg g = 2.94 N; the anchored cloth still sways a
-  // little after 3 s (damped), so 3 % instead of the 1 % of a rigid load.
-  const double load_n = (bar_kg + cloth.mass_kg) * kG;
+  // The weld carries bar and cloth: (0.1 + 0.2) kg g = 2.94 N, the hand adds its 0.5 kg; the
+  // anchored cloth still sways a little after 3 s (damped), so 3 % instead of 1 % of the load.
+  const double load_n = (bar_kg + cloth.mass_kg + 0.5) * kG;
   EXPECT_NEAR(f_W.z(), -load_n, 0.03 * load_n) << f_W.transpose();
   EXPECT_LT(world.soft_node_position(patch, 0).z(), p_bar.z());
 }
@@ -487,6 +511,95 @@ TEST(World, EffortLimitSaturatesTheCommandedTorque) {
   EXPECT_EQ(pendulum.applied_joint_torques()[0], 0.5);
   ASSERT_TRUE(world.step());
   EXPECT_EQ(pendulum.applied_joint_torques()[0], 0.0);
+}
+
+TEST(World, VelocityLimitSaturatesADrivenJoint) {
+  // No gravity: 50 N m on I = 0.254 kg m^2 accelerates at 197 rad/s^2, past 2 rad/s in 11 ms.
+  World world(WorldParams{.gravity_W = Eigen::Vector3d::Zero()});
+  const MultiBodyHandle h = world.add_multibody(
+      pendulum_with("<limit effort=\"0\" velocity=\"2\"/>"), Eigen::Isometry3d::Identity(), true);
+  MultiBody& pendulum = world.multibody(h);
+  // The velocity row is the only row of this multibody, so one solver iteration solves it
+  // exactly: the rate ends each step at the limit up to rounding (1e-12 rad/s).
+  double q_before = 0.0;
+  for (int i = 0; i < 200; ++i) {
+    pendulum.add_joint_torques(Eigen::VectorXd::Constant(1, 50.0));
+    ASSERT_TRUE(world.step());
+    EXPECT_LE(pendulum.joint_velocities()[0], 2.0 + 1e-12) << "step " << i;
+    if (i == 99) q_before = pendulum.joint_positions()[0];
+  }
+  EXPECT_NEAR(pendulum.joint_velocities()[0], 2.0, 1e-12);
+  // Saturated, the joint advances by limit * dt per step: 100 steps, 0.2 rad.
+  EXPECT_NEAR(pendulum.joint_positions()[0] - q_before, 0.2, 1e-9);
+  // And the other way.
+  for (int i = 0; i < 200; ++i) {
+    pendulum.add_joint_torques(Eigen::VectorXd::Constant(1, -50.0));
+    ASSERT_TRUE(world.step());
+    EXPECT_GE(pendulum.joint_velocities()[0], -2.0 - 1e-12) << "step " << i;
+  }
+  EXPECT_NEAR(pendulum.joint_velocities()[0], -2.0, 1e-12);
+  // Without the limit the same torque would have reached 197 rad/s^2 * 0.1 s = 19.7 rad/s.
+}
+
+TEST(World, BelowItsVelocityLimitAJointMovesExactlyAsWithoutIt) {
+  // Released from the horizontal, the pendulum peaks at sqrt(2 m g l / I) = 6.2 rad/s: a limit
+  // of 7 rad/s never binds, and the run is bit-identical to one without a limit.
+  auto run = [](const UrdfModel& model) {
+    World world;
+    const MultiBodyHandle h = world.add_multibody(model, Eigen::Isometry3d::Identity(), true);
+    MultiBody& pendulum = world.multibody(h);
+    pendulum.set_joint_positions(Eigen::VectorXd::Constant(1, std::numbers::pi / 2.0));
+    std::vector<double> state;
+    double peak = 0.0;
+    for (int i = 0; i < 2000; ++i) {
+      EXPECT_TRUE(world.step());
+      state.push_back(pendulum.joint_positions()[0]);
+      state.push_back(pendulum.joint_velocities()[0]);
+      peak = std::max(peak, std::abs(pendulum.joint_velocities()[0]));
+    }
+    EXPECT_GT(peak, 6.0);
+    return state;
+  };
+  const std::vector<double> limited = run(pendulum_with("<limit effort=\"0\" velocity=\"7\"/>"));
+  const std::vector<double> free = run(pendulum_with(""));
+  ASSERT_EQ(limited.size(), free.size());
+  for (std::size_t i = 0; i < free.size(); ++i) ASSERT_EQ(limited[i], free[i]) << "entry " << i;
+
+  // The same for arm2 (limits 3 rad/s) held by a PD law against gravity on the ground with a
+  // box in its hand: contacts, a grasp and joint-limit rows share the solver with the limit.
+  auto run_arm = [](const UrdfModel& model) {
+    World world;
+    world.add_ground();
+    const MultiBodyHandle h = world.add_multibody(model, Eigen::Isometry3d::Identity(), true);
+    MultiBody& arm = world.multibody(h);
+    arm.set_joint_positions(Eigen::Vector2d(0.5, -0.9));
+    const int hand = arm.link_index("hand");
+    const BodyHandle box = world.add_box("box", Eigen::Vector3d(0.1, 0.1, 0.1), 1.0,
+                                         arm.link_pose(hand) * translation(0.04, 0.0, -0.07));
+    world.make_grasp(h, hand, box);
+    std::vector<double> state;
+    double peak = 0.0;
+    for (int i = 0; i < 1000; ++i) {
+      // The set-point swings at up to 1.5 rad/s, half the limit.
+      const Eigen::Vector2d q0(0.5 + 0.3 * std::sin(0.005 * i), -0.9);
+      arm.add_joint_torques(1000.0 * (q0 - arm.joint_positions()) - 20.0 * arm.joint_velocities());
+      EXPECT_TRUE(world.step());
+      for (double x : arm.joint_velocities()) state.push_back(x);
+      for (int k = 0; k < 3; ++k) state.push_back(world.body_pose(box).translation()[k]);
+      peak = std::max(peak, arm.joint_velocities().cwiseAbs().maxCoeff());
+    }
+    EXPECT_GT(peak, 1.0);
+    EXPECT_LT(peak, 3.0);
+    return state;
+  };
+  const UrdfModel arm = load_urdf(data("arm2.urdf"));
+  ASSERT_EQ(arm.joints[0].velocity, 3.0);
+  UrdfModel unlimited = arm;
+  for (UrdfJoint& j : unlimited.joints) j.velocity = 0.0;
+  const std::vector<double> a = run_arm(arm);
+  const std::vector<double> b = run_arm(unlimited);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i], b[i]) << "arm entry " << i;
 }
 
 TEST(World, BadInputIsRejected) {

@@ -15,6 +15,10 @@ class btMultiBodyConstraint;
 
 namespace tandem {
 
+namespace detail {
+struct KinematicsScratch;
+}  // namespace detail
+
 /// Index of a multibody in its World.
 struct MultiBodyHandle {
   int index = -1;
@@ -64,6 +68,7 @@ class MultiBody {
   /// X_WC: pose of link `link`'s Bullet centre-of-mass frame (principal axes) in W.
   Eigen::Isometry3d com_pose(int link) const;
   /// Velocity of link `link`'s frame origin [m/s] and its angular velocity [rad/s], both in W.
+  /// Walks the chain from the base on the stack: allocates nothing.
   void link_velocity(int link, Eigen::Vector3d& v_W, Eigen::Vector3d& w_W) const;
   /// X_WBase of the root link frame.
   Eigen::Isometry3d base_pose() const { return link_pose(0); }
@@ -85,20 +90,23 @@ class MultiBody {
  private:
   friend class World;
   MultiBody() = default;
-  void refresh_kinematics();
+  void refresh_kinematics();   // link frames and collider transforms from q; allocates nothing
   void apply_joint_torques();  // saturated commands and damping, before each step
 
   std::string name_;
   UrdfModel model_;
-  btMultiBody* body_ = nullptr;  // owned by MultiBody, registered in the world
+  // Destroyed in reverse order: constraints and colliders (which refer to the body) before it.
+  // The World removes all three from the Bullet world before any of them is destroyed.
+  std::unique_ptr<btMultiBody> body_;
+  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders_;
+  std::vector<std::unique_ptr<btMultiBodyConstraint>> limits_;  // joint limits and friction
   std::vector<Eigen::Isometry3d> X_CL_;
   std::vector<int> dof_links_;  // Bullet link index of each dof
   std::vector<double> dof_damping_;
   std::vector<double> dof_effort_;  // 0: no limit
   Eigen::VectorXd tau_commanded_;   // summed add_joint_torques() of the coming step
   Eigen::VectorXd tau_applied_;
-  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders_;
-  std::vector<std::unique_ptr<btMultiBodyConstraint>> limits_;  // joint limits and friction
+  std::unique_ptr<detail::KinematicsScratch> scratch_;  // refresh_kinematics() arrays
 };
 
 }  // namespace tandem

@@ -2,11 +2,14 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
 #include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "tandem/core/spatial.hpp"
+#include "tandem/core/status.hpp"
 #include "tandem/engine/multibody.hpp"
 #include "tandem/engine/urdf_model.hpp"
 
@@ -58,8 +61,44 @@ struct SoftBodyHandle {
   int index = -1;
 };
 
-/// A wrench [F; tau]: force [N] then torque [N m].
-using Wrench = Eigen::Matrix<double, 6, 1>;
+/// A wrench [F; tau]: force [N] then torque [N m] (the same type as Vector6d).
+using Wrench = Vector6d;
+
+/// The static reading of a wrist F/T sensor (World::sensor_wrench) that carries only a tool of
+/// `mass_kg` with its centre of mass at p_SCom_S [m] (from S's origin, in S), with S oriented as
+/// R_WS in W and gravity g_W [m/s^2]: force R_WS^T m g_W, torque p_SCom_S x force, both in S.
+/// Subtract it from a reading to remove the tool's own weight.
+Vector6d gravity_wrench_S(double mass_kg, const Eigen::Vector3d& p_SCom_S,
+                          const Eigen::Matrix3d& R_WS, const Eigen::Vector3d& g_W);
+
+/// A body of a World in a contact query: a rigid body, one link of a multibody (a model link
+/// index, 0 the root), or a whole multibody (all its links).
+struct BodyRef {
+  enum class Kind { kRigid, kLink, kMultiBody };
+  Kind kind = Kind::kRigid;
+  int index = -1;  ///< BodyHandle::index (kRigid) or MultiBodyHandle::index
+  int link = -1;   ///< model link index (kLink only)
+
+  BodyRef(BodyHandle body) : kind(Kind::kRigid), index(body.index) {}  // NOLINT: implicit
+  BodyRef(MultiBodyHandle robot) : kind(Kind::kMultiBody), index(robot.index) {}  // NOLINT
+  BodyRef(MultiBodyHandle robot, int link_index)
+      : kind(Kind::kLink), index(robot.index), link(link_index) {}
+};
+
+/// The contacts between two bodies a and b in the last step, from Bullet's contact manifolds:
+/// forces are the solver's impulses / dt, as the F/T sensor reads them. Fixed size: filling
+/// one allocates nothing.
+struct ContactSummary {
+  static constexpr int kMaxPoints = 32;
+  double normal_force_n = 0.0;  ///< sum of the normal forces [N] (>= 0: contacts only push)
+  Eigen::Vector3d friction_force_W = Eigen::Vector3d::Zero();  ///< friction on a [N], in W
+  Eigen::Vector3d force_on_a_W = Eigen::Vector3d::Zero();  ///< normal + friction on a [N], in W
+  /// Contact points that penetrate or carried an impulse (speculative points within Bullet's
+  /// contact margin that did neither are left out).
+  int num_points = 0;
+  /// The first min(num_points, kMaxPoints) of them, on a's surface [m], in W.
+  std::array<Eigen::Vector3d, kMaxPoints> points_W;
+};
 
 /// Parameters of a rectangular cloth patch (a carpet runner) in the plane of its corners.
 struct SoftPatchParams {
@@ -84,8 +123,8 @@ struct SoftPatchParams {
 /// Frames: W is the world frame, z up. Each step applies the joint torques accumulated since the
 /// last step, URDF joint damping, gravity, contacts, joint limits and grasps, then checks every
 /// body and joint for NaN or runaway state; the first offender stops the world with
-/// status() == "diverged:<name>" (a body name, or `<multibody>.<joint>`), and later step() calls
-/// do nothing.
+/// status() == Status::diverged("<name>") (a body name, or `<multibody>.<joint>`), and later
+/// step() calls do nothing.
 class World {
  public:
   explicit World(const WorldParams& params = {});
@@ -136,13 +175,32 @@ class World {
   void release(GraspHandle grasp);
   bool is_held(GraspHandle grasp) const;
 
-  /// A force/torque sensor on `link` of `robot` with frame S at X_LS in the link frame. It
-  /// measures the wrench that contacts and grasps apply to the tool: `link` and every link
-  /// distal to it. Reading: sensor_wrench().
+  /// A force/torque sensor on `link` of `robot` with frame S at X_LS in the link frame. The
+  /// tool is `link` with every link distal to it and the bodies welded to those by grasps; the
+  /// sensor reads what a real one between the tool and the rest of the arm reads: the wrench
+  /// the tool exerts on the sensor. Reading: sensor_wrench().
   SensorHandle add_ft_sensor(MultiBodyHandle robot, int link, const Eigen::Isometry3d& X_LS);
-  /// The noiseless wrench of the last step, force and torque about S's origin, both in S.
-  /// Computed from contact impulses / dt and grasp constraint impulses / dt.
+  /// The noiseless reading of the last step, force [N] and torque about S's origin [N m], both
+  /// in S, signed as the wrench applied to the tool (a tool hanging at rest reads its weight,
+  /// m g, pointing down; a table pushing the tool up reads an upward force):
+  ///
+  ///   F = sum of contact forces on tool links (impulse / dt)
+  ///     + sum of grasp weld forces on tool links (constraint impulse / dt; they carry the
+  ///       grasped bodies' weight, contacts and inertia)
+  ///     + sum over tool links of m_i (g - a_i)
+  ///   tau = the moments of those forces about S's origin - sum of (I_i w_i' + w_i x I_i w_i)
+  ///
+  /// with a_i the acceleration of link i's centre of mass and w_i its angular velocity, the
+  /// rates taken between the velocities of this step and the last (Bullet's semi-implicit Euler
+  /// updates velocities by one acceleration per step), I_i its inertia about its centre of mass
+  /// in W. So a tool at rest reads its weight (gravity_wrench_S), an accelerated free tool
+  /// reads -m a, and a tool pressed on a table reads the contact force plus its weight. A
+  /// set_joint_velocities() call between steps shows up as a one-step acceleration.
   const Wrench& sensor_wrench(SensorHandle sensor) const;
+
+  /// The contacts of the last step between `a` and `b` (see ContactSummary); zero when they do
+  /// not touch. Contacts inside one multibody never exist (no self-collision).
+  ContactSummary contact_between(BodyRef a, BodyRef b) const;
 
   /// A cloth patch; its nodes stay free unless anchored.
   SoftBodyHandle add_soft_patch(std::string name, const SoftPatchParams& params);
@@ -153,9 +211,9 @@ class World {
 
   /// Advances one fixed step. Returns false (and does nothing) once the world diverged.
   bool step();
-  /// "ok" or "diverged:<name>".
-  const std::string& status() const { return status_; }
-  bool diverged() const { return diverged_; }
+  /// Status::ok(), or Status::diverged("<name>") from the step that diverged on.
+  const Status& status() const { return status_; }
+  bool diverged() const { return status_.is_diverged(); }
   double time_s() const { return static_cast<double>(steps_) * params_.step_s; }
   long steps() const { return steps_; }
 
@@ -181,8 +239,7 @@ class World {
   std::vector<std::unique_ptr<Grasp>> grasps_;
   std::vector<std::unique_ptr<Sensor>> sensors_;
   std::vector<std::unique_ptr<Soft>> softs_;
-  std::string status_ = "ok";
-  bool diverged_ = false;
+  Status status_;
   long steps_ = 0;
 };
 
