@@ -14,6 +14,10 @@ include(TandemTargets)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
+# The data folder (robots/ and meshes/) of a build that is not installed: this source tree. The
+# installed one is <prefix>/share/tandem, found beside bin/ at run time (tandem/tasks/assets.hpp).
+set(TANDEM_BUILD_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
 # Each folder is one library target; includes point downward only (see DESIGN.md).
 # A folder is added once it has code.
 foreach(area core primitives engine robots tasks)

@@ -3,6 +3,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(tomlplusplus 3 REQUIRED)
 
 add_library(tandem_tasks STATIC
+  src/assets.cpp
   src/csv.cpp
   src/dmp_file.cpp
   src/param.cpp
@@ -26,6 +27,7 @@ if(TARGET tandem_robots)
   target_link_libraries(tandem_tasks PUBLIC tandem::robots)
 endif()
 tandem_target_defaults(tandem_tasks)
+target_compile_definitions(tandem_tasks PRIVATE TANDEM_BUILD_DATA_DIR="${TANDEM_BUILD_DATA_DIR}")
 
 # Build information for the `build` block of metrics.json (engineer "tasks"): project version,
 # `git describe` at configure time, compiler id and version, Bullet version.

@@ -69,6 +69,7 @@ endif()
 # tasks
 if(TARGET tandem_tasks)
   tandem_add_test(tasks/csv_test.cpp LIBS tandem::tasks)
+  tandem_add_test(tasks/assets_test.cpp LIBS tandem::tasks)
   tandem_add_test(tasks/cli/cmd_dmp_test.cpp LIBS tandem::tasks)
   target_compile_definitions(test_tasks_cli_cmd_dmp PRIVATE TANDEM_BINARY="$<TARGET_FILE:tandem>")
   add_dependencies(test_tasks_cli_cmd_dmp tandem)
