@@ -4,6 +4,7 @@ find_package(tomlplusplus 3 REQUIRED)
 
 add_library(tandem_tasks STATIC
   src/assets.cpp
+  src/scene.cpp
   src/csv.cpp
   src/dmp_file.cpp
   src/param.cpp
