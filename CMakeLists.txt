@@ -26,6 +26,11 @@ foreach(area core primitives engine robots tasks)
   endif()
 endforeach()
 
+# `cmake --install build --prefix P`: P/bin/tandem (tasks/CMakeLists.txt) and its data in
+# P/share/tandem/{robots,meshes}; the robot folders are listed, the code beside them is not data.
+install(DIRECTORY meshes/ DESTINATION share/tandem/meshes)
+install(DIRECTORY robots/armar3 robots/lwr DESTINATION share/tandem/robots)
+
 if(TANDEM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
