@@ -23,7 +23,7 @@ fs::path installed_data_dir(const fs::path& executable) {
 }
 
 std::string origin_clause(const DataDir& dir) {
-  const std::string folder = "the data folder " + dir.path.string();
+  std::string folder = "the data folder " + dir.path.string();
   switch (dir.origin) {
     case DataDirOrigin::kEnvironment:
       return folder + " was chosen by TANDEM_DATA_DIR";

@@ -41,13 +41,18 @@ void with_context(const std::string& context, const Check& check) {
   }
 }
 
-void check_pose(const std::string& context, const char* field, const Eigen::Isometry3d& X) {
-  if (!X.matrix().allFinite()) {
+void check_pose(const std::string& context, const char* field, const Eigen::Isometry3d& pose) {
+  if (!pose.matrix().allFinite()) {
     throw InputError(context + ": " + field + " is not finite");
   }
-  const double error =
-      (X.linear().transpose() * X.linear() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-  if (error > kOrthonormalTolerance || X.linear().determinant() < 0.0) {
+  const double error = (pose.linear().transpose() * pose.linear() - Eigen::Matrix3d::Identity())
+                           .cwiseAbs()
+                           .maxCoeff();
+  if (error <= kOrthonormalTolerance && pose.linear().determinant() < 0.0) {
+    throw InputError(context + ": " + field + " has a reflection, not a rotation (det R = " +
+                     format_double(pose.linear().determinant()) + ")");
+  }
+  if (error > kOrthonormalTolerance) {
     throw InputError(
         context + ": " + field +
         " has a rotation that is not orthonormal (|R^T R - I| = " + format_double(error) + ")");

@@ -229,6 +229,10 @@ TEST(BuildScene, BadNumbersAreInputErrors) {
             }),
             "scene: robot 'left': X_WB has a rotation that is not orthonormal (|R^T R - I| = "
             "1.25)");
+  EXPECT_EQ(error_of([](SceneSpec& s) {
+              s.bodies[0].X_WB.linear() = Eigen::Vector3d(1.0, 1.0, -1.0).asDiagonal();
+            }),
+            "scene: body 'box': X_WB has a reflection, not a rotation (det R = -1)");
   EXPECT_EQ(error_of([](SceneSpec& s) { s.bodies[0].X_WB.translation().x() = NAN; }),
             "scene: body 'box': X_WB is not finite");
   EXPECT_EQ(error_of([](SceneSpec& s) { s.sensors[0].X_LS.translation().z() = INFINITY; }),
