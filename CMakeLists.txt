@@ -14,6 +14,10 @@ include(TandemTargets)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
+# The data folder (robots/ and meshes/) of a build that is not installed: this source tree. The
+# installed one is <prefix>/share/tandem, found beside bin/ at run time (tandem/tasks/assets.hpp).
+set(TANDEM_BUILD_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
 # Each folder is one library target; includes point downward only (see DESIGN.md).
 # A folder is added once it has code.
 foreach(area core primitives engine robots tasks)
@@ -21,6 +25,11 @@ foreach(area core primitives engine robots tasks)
     add_subdirectory(${area})
   endif()
 endforeach()
+
+# `cmake --install build --prefix P`: P/bin/tandem (tasks/CMakeLists.txt) and its data in
+# P/share/tandem/{robots,meshes}; the robot folders are listed, the code beside them is not data.
+install(DIRECTORY meshes/ DESTINATION share/tandem/meshes)
+install(DIRECTORY robots/armar3 robots/lwr DESTINATION share/tandem/robots)
 
 if(TANDEM_BUILD_TESTS)
   enable_testing()
