@@ -9,10 +9,7 @@
 #include <system_error>
 #include <utility>
 
-<<<<<<< HEAD
 #include "tandem/core/check.hpp"
-=======
->>>>>>> engine-foundations
 #include "tandem/core/input_error.hpp"
 #include "tandem/engine/atomic_file.hpp"
 
