@@ -2,6 +2,10 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(tomlplusplus 3 REQUIRED)
 
+# Every source of src/builtin/ is a task (registered by one line of src/builtin/tasks.inc).
+file(GLOB tandem_builtin_task_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/builtin/*.cpp)
+list(SORT tandem_builtin_task_sources)
+
 add_library(tandem_tasks STATIC
   src/assets.cpp
   src/scene.cpp
@@ -18,9 +22,8 @@ add_library(tandem_tasks STATIC
   src/episode.cpp
   src/schema_pieces.cpp
   src/trace_metrics.cpp
-  src/moving_contact.cpp
-  src/force_adapt.cpp
-  src/coaching.cpp
+  src/bullet_arms.cpp
+  ${tandem_builtin_task_sources}
 )
 add_library(tandem::tasks ALIAS tandem_tasks)
 target_include_directories(tandem_tasks PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

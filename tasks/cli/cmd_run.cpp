@@ -14,6 +14,7 @@
 #include "tandem/core/input_error.hpp"
 #include "tandem/engine/atomic_file.hpp"
 #include "tandem/engine/trace_recorder.hpp"
+#include "tandem/tasks/assets.hpp"
 #include "tandem/tasks/runner.hpp"
 #include "tandem/tasks/scenario.hpp"
 #include "tandem/tasks/task_registry.hpp"
@@ -258,6 +259,9 @@ constexpr std::uint64_t kMaxSeed = (std::uint64_t{1} << 63U) - 1U;
 }  // namespace
 
 void add_run_commands(CLI::App& app, int& exit_code) {
+  // One asset cache for the process: robots and meshes are read once and shared by every run of
+  // a `compare`; `list` never asks it for anything.
+  auto assets = std::make_shared<AssetCache>();
   auto* list = app.add_subcommand("list", "List the tasks with their controllers");
   auto list_task = std::make_shared<std::string>();
   auto list_toml = std::make_shared<bool>(false);
@@ -291,7 +295,7 @@ void add_run_commands(CLI::App& app, int& exit_code) {
   run->add_option("--out", run_options->out,
                   "Output folder (default out/<task>/<controller>/seed-<seed>)");
   run->add_flag("--quiet", run_options->quiet, "No summary table and no progress");
-  run->callback([run_options, &exit_code]() {
+  run->callback([run_options, assets, &exit_code]() {
     const RunOptions& o = *run_options;
     const std::uint64_t seed = parse_count("--seed", o.seed, 0, kMaxSeed);
     const auto trace_every =
@@ -311,7 +315,7 @@ void add_run_commands(CLI::App& app, int& exit_code) {
             : std::filesystem::path(o.out);
     const std::string label = o.task + " " + controller + " seed " + std::to_string(seed);
     Progress progress(o.quiet);
-    RunSettings settings{progress.bar(label), dir / "trace.csv", trace_every, nullptr};
+    RunSettings settings{progress.bar(label), dir / "trace.csv", trace_every, assets.get()};
     RunOutcome outcome = run_task(task, controller, params, seed, settings);
     progress.finished(label, outcome);
     write_run(dir, description, controller, seed, params, outcome);
@@ -335,7 +339,7 @@ void add_run_commands(CLI::App& app, int& exit_code) {
                       "Keep one trace row in N control ticks (default 1: every tick)");
   compare->add_option("--out", compare_options->out, "Output folder (default out/<task>/compare)");
   compare->add_flag("--quiet", compare_options->quiet, "No progress lines");
-  compare->callback([compare_options, &exit_code]() {
+  compare->callback([compare_options, assets, &exit_code]() {
     const CompareOptions& o = *compare_options;
     const auto seed_count = parse_count("--seeds", o.seeds, 1, 1000000);
     const auto trace_every =
@@ -366,7 +370,7 @@ void add_run_commands(CLI::App& app, int& exit_code) {
       for (const std::uint64_t seed : seeds) {
         const std::string label = o.task + " " + controller + " seed " + std::to_string(seed);
         const std::filesystem::path run_dir = dir / controller / ("seed-" + std::to_string(seed));
-        RunSettings settings{progress.bar(label), run_dir / "trace.csv", trace_every, nullptr};
+        RunSettings settings{progress.bar(label), run_dir / "trace.csv", trace_every, assets.get()};
         RunOutcome outcome = run_task(task, controller, params, seed, settings);
         progress.finished(label, outcome);
         write_run(run_dir, description, controller, seed, params, outcome);

@@ -1,14 +1,18 @@
-#include "tandem/tasks/coaching.hpp"
-#include "tandem/tasks/force_adapt.hpp"
-#include "tandem/tasks/moving_contact.hpp"
+#include <memory>
+
+#include "tandem/tasks/task.hpp"
 #include "tandem/tasks/task_registry.hpp"
 
 namespace tandem {
 
+#define TANDEM_TASK(factory) std::unique_ptr<Task> factory();
+#include "builtin/tasks.inc"
+#undef TANDEM_TASK
+
 void register_builtin_tasks(TaskRegistry& registry) {
-  registry.add(make_moving_contact_task());
-  registry.add(make_force_adapt_task());
-  registry.add(make_coaching_task());
+#define TANDEM_TASK(factory) registry.add(factory());
+#include "builtin/tasks.inc"
+#undef TANDEM_TASK
 }
 
 }  // namespace tandem

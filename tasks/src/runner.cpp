@@ -4,11 +4,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <random>
 
 #include "tandem/core/input_error.hpp"
 #include "tandem/engine/atomic_file.hpp"
+#include "tandem/tasks/assets.hpp"
 #include "tandem_tasks_build_config.hpp"
 
 namespace tandem {
@@ -88,7 +90,14 @@ RunOutcome run_task(const Task& task, std::string_view controller, const ParamSe
   outcome.trace.set_decimation(settings.trace_every);
   if (!settings.trace_path.empty()) outcome.trace.stream_to(settings.trace_path);
   RandomStreams streams(seed);
-  TaskContext context{streams, outcome.trace, settings.progress, settings.assets};
+  // Without the process's cache the run reads its assets into one of its own.
+  std::unique_ptr<AssetCache> own_assets;
+  AssetCache* assets = settings.assets;
+  if (assets == nullptr) {
+    own_assets = std::make_unique<AssetCache>();
+    assets = own_assets.get();
+  }
+  TaskContext context{streams, outcome.trace, settings.progress, assets};
   const auto start = std::chrono::steady_clock::now();
   outcome.result = task.run(params, controller, context);
   const auto stop = std::chrono::steady_clock::now();

@@ -31,16 +31,6 @@ std::string list_names(const Items& items) {
   return out;
 }
 
-// Runs `check`, prefixing the message of its InputError with `context`.
-template <class Check>
-void with_context(const std::string& context, const Check& check) {
-  try {
-    check();
-  } catch (const InputError& e) {
-    throw InputError(context + ": " + e.what());
-  }
-}
-
 void check_pose(const std::string& context, const char* field, const Eigen::Isometry3d& pose) {
   if (!pose.matrix().allFinite()) {
     throw InputError(context + ": " + field + " is not finite");
@@ -136,9 +126,15 @@ BodyHandle Scene::body(std::string_view name) const {
   throw InputError("scene has no body '" + std::string(name) + "'; bodies: " + list_names(bodies_));
 }
 
-SensorHandle Scene::sensor(std::string_view name) const {
+SensorHandle Scene::sensor(std::string_view name) const { return find_sensor(name).handle; }
+
+const Scene::SensorPlacement& Scene::sensor_placement(std::string_view name) const {
+  return find_sensor(name).placement;
+}
+
+const Scene::Sensor& Scene::find_sensor(std::string_view name) const {
   for (const Sensor& sensor : sensors_) {
-    if (sensor.name == name) return sensor.handle;
+    if (sensor.name == name) return sensor;
   }
   throw InputError("scene has no sensor '" + std::string(name) +
                    "'; sensors: " + list_names(sensors_));
@@ -256,7 +252,7 @@ Scene build_scene(const SceneSpec& spec, AssetCache& assets) {
     const SensorSpec& sensor = spec.sensors[i];
     const SensorHandle handle =
         world.add_ft_sensor(scene.robots_[sensor_robot[i]].handle, sensor_link[i], sensor.X_LS);
-    scene.sensors_.push_back({sensor.name, handle});
+    scene.sensors_.push_back({sensor.name, handle, {sensor.robot, sensor_link[i], sensor.X_LS}});
   }
   return scene;
 }

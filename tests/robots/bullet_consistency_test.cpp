@@ -187,11 +187,10 @@ TEST(BulletConsistency, ImpedanceLwrPressingOnTableSettlesAtPredictedForce) {
   }
   // The sensor also reads the pad's own weight (the tool is the pad): subtract it.
   const Eigen::Isometry3d X_WPad = body.link_pose(pad);
-  const Wrench F_S =
-      world.sensor_wrench(sensor) -
-      gravity_wrench_S(urdf.links[static_cast<std::size_t>(pad)].mass_kg,
-                       X_WPad.inverse() * body.com_pose(pad).translation(), X_WPad.linear(),
-                       world.params().gravity_W);
+  const Wrench F_S = world.sensor_wrench(sensor) -
+                     gravity_wrench_S(urdf.links[static_cast<std::size_t>(pad)].mass_kg,
+                                      X_WPad.inverse() * body.com_pose(pad).translation(),
+                                      X_WPad.linear(), world.params().gravity_W);
   const Eigen::Vector3d F_W = X_WPad.linear() * F_S.head<3>();
   const double predicted_n = params.stiffness_n_per_m.z() * depth_m;  // 30 N
   // The table pushes the pad up with the predicted force, within 2 %.
@@ -345,7 +344,7 @@ TEST_F(TwoLwrsTest, ImpedanceHoldsBothRobotsWhereTheClosedFormSays) {
       gravity_torques(model_, data, X_WBase_[r], world_.params().gravity_W, tau_gravity);
       body(r).add_joint_torques(tau + tau_gravity);
     }
-    ASSERT_TRUE(world_.step()) << world_.status();
+    ASSERT_TRUE(world_.step()) << world_.status().to_string();
   }
   for (int r = 0; r < 2; ++r) {
     body(r).joint_positions(q);

@@ -98,8 +98,8 @@ TEST(BuildScene, TwoArmsABoxAndASensorBuildAndStep) {
   EXPECT_LT(pose_error(world.body_pose(scene.body("box")), spec.bodies[0].X_WB), 1e-12);
 
   constexpr int kSteps = 50;
-  for (int i = 0; i < kSteps; ++i) ASSERT_TRUE(world.step()) << world.status();
-  EXPECT_EQ(world.status(), "ok");
+  for (int i = 0; i < kSteps; ++i) ASSERT_TRUE(world.step()) << world.status().to_string();
+  EXPECT_TRUE(world.status().is_ok()) << world.status().to_string();
   // Fixed bases stay put.
   EXPECT_LT(pose_error(left.base_pose(), spec.robots[0].X_WB), 1e-12);
   EXPECT_LT(pose_error(right.base_pose(), spec.robots[1].X_WB), 1e-12);
@@ -110,9 +110,24 @@ TEST(BuildScene, TwoArmsABoxAndASensorBuildAndStep) {
   const double g = 9.81;
   const double z_euler = 0.3 - g * dt * dt * kSteps * (kSteps + 1) / 2.0;
   EXPECT_NEAR(world.body_pose(scene.body("box")).translation().z(), z_euler, 1e-9);
-  // Nothing touches the left arm's tool, so its sensor reads exactly zero.
+  // Nothing touches the left arm's tool and the arm stands still upright: its sensor reads the
+  // tool's weight (the flange and every link distal to it), force and moment about S, in S.
+  const int flange = left.link_index("lwr_flange");
+  const Eigen::Isometry3d X_WS = left.link_pose(flange);
+  const Eigen::Vector3d g_W = spec.world.gravity_W;
+  Eigen::Vector3d force_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d moment_W = Eigen::Vector3d::Zero();
+  for (int link = flange; link < left.num_links(); ++link) {
+    if (!left.is_in_subtree(link, flange)) continue;
+    const double m = left.model().links[static_cast<std::size_t>(link)].mass_kg;
+    force_W += m * g_W;
+    moment_W += (left.com_pose(link).translation() - X_WS.translation()).cross(m * g_W);
+  }
+  ASSERT_GT(force_W.norm(), 1.0);  // the tool has weight
   const Wrench& F = world.sensor_wrench(scene.sensor("ft_left"));
-  EXPECT_TRUE(F.isZero(0.0)) << F.transpose();
+  // The arm at rest: accelerations of rounding size only; 1e-9 N on a 3 N weight.
+  EXPECT_LT((X_WS.linear() * F.head<3>() - force_W).norm(), 1e-9) << F.transpose();
+  EXPECT_LT((X_WS.linear() * F.tail<3>() - moment_W).norm(), 1e-9) << F.transpose();
 }
 
 TEST(BuildScene, ASceneMovesWithItsHandles) {

@@ -30,10 +30,12 @@ inline std::string slurp(const fs::path& path) {
   return text.str();
 }
 
-/// Runs `tandem <args>` in folder `dir` (args are passed through the shell as written).
-inline Result run_tandem(const fs::path& dir, const std::string& args) {
-  const std::string command = std::string("cd '") + dir.string() + "' && '" TANDEM_BINARY "' " +
-                              args + " >stdout.txt 2>stderr.txt";
+/// Runs `tandem <args>` in folder `dir` (args are passed through the shell as written), with
+/// `environment` (`NAME=value ...`, may be empty) set for the command.
+inline Result run_tandem(const fs::path& dir, const std::string& args,
+                         const std::string& environment = "") {
+  const std::string command = std::string("cd '") + dir.string() + "' && " + environment + " '" +
+                              TANDEM_BINARY "' " + args + " >stdout.txt 2>stderr.txt";
   const int raw = std::system(command.c_str());
   Result r;
   r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
@@ -54,7 +56,9 @@ class CliTest : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  Result run(const std::string& args) const { return run_tandem(dir_, args); }
+  Result run(const std::string& args, const std::string& environment = "") const {
+    return run_tandem(dir_, args, environment);
+  }
 
   void write(const std::string& name, const std::string& text) const {
     std::ofstream(dir_ / name, std::ios::binary) << text;

@@ -38,13 +38,35 @@ TEST_F(CmdRunTest, ListShowsEveryTaskWithItsControllers) {
   EXPECT_EQ(params.status, 0) << params.err;
   EXPECT_NE(params.out.find("rc.epsilon = 0.95  real (0, 1]"), std::string::npos) << params.out;
   // The shipped scenario files are what `list TASK --toml` prints.
-  for (const char* task : {"moving-contact", "force-adapt", "coaching"}) {
+  for (const char* task : {"moving-contact", "force-adapt", "coaching", "lwr-pair"}) {
     const Result toml = run(std::string("list ") + task + " --toml");
     EXPECT_EQ(toml.status, 0) << toml.err;
     EXPECT_EQ(toml.out, slurp(fs::path(TANDEM_SOURCE_DIR) / "tasks" / "scenarios" /
                               (std::string(task) + ".toml")))
         << task;
   }
+}
+
+// The Bullet example task finds its robots from any working directory (the test's scratch folder
+// holds none) and says which plant ran.
+TEST_F(CmdRunTest, ABulletTaskRunsFromAnyFolderAndSaysSo) {
+  const Result r = run("run lwr-pair --quiet --out o");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto json = nlohmann::json::parse(slurp(dir_ / "o" / "metrics.json"));
+  EXPECT_EQ(json["plant"], "bullet");
+  EXPECT_EQ(json["status"], "ok");
+  EXPECT_GT(json["timing"]["physics_steps"].get<double>(), 0.0);
+}
+
+// A data folder without robots: exit 2, a message naming the asset and what chose the folder,
+// and no output folder.
+TEST_F(CmdRunTest, AnEmptyDataFolderNamesTheMissingAsset) {
+  fs::create_directories(dir_ / "empty");
+  const Result r = run("run lwr-pair --quiet --out o", "TANDEM_DATA_DIR=empty");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("robots/lwr/lwr.urdf"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("TANDEM_DATA_DIR"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "o")) << r.err;
 }
 
 TEST_F(CmdRunTest, RunWritesMetricsAndTraceAndASummary) {

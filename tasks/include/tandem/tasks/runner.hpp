@@ -36,7 +36,8 @@ struct RunSettings {
   ProgressFn progress;               ///< May be empty.
   std::filesystem::path trace_path;  ///< Stream the trace there (empty: keep it in memory).
   std::int64_t trace_every = 1;      ///< Keep one trace row in this many control ticks.
-  AssetCache* assets = nullptr;      ///< The process's asset cache (robots, meshes).
+  /// The process's asset cache (robots, meshes); nullptr: the run loads into a cache of its own.
+  AssetCache* assets = nullptr;
 };
 
 /// Runs `task` once with RandomStreams seeded with `seed`. Checks the controller first. A run

@@ -77,6 +77,14 @@ class Scene {
   BodyHandle body(std::string_view name) const;
   /// Handle of the sensor called `name`; InputError listing the sensors when there is none.
   SensorHandle sensor(std::string_view name) const;
+  /// Where the sensor called `name` sits: its robot's name, its link (URDF link index, the tool's
+  /// first link) and X_LS. InputError listing the sensors when there is none.
+  struct SensorPlacement {
+    std::string robot;
+    int link = 0;
+    Eigen::Isometry3d X_LS = Eigen::Isometry3d::Identity();
+  };
+  const SensorPlacement& sensor_placement(std::string_view name) const;
   /// The floor, index -1 when the spec has none.
   BodyHandle ground() const { return ground_; }
 
@@ -101,8 +109,10 @@ class Scene {
   struct Sensor {
     std::string name;
     SensorHandle handle;
+    SensorPlacement placement;
   };
   const Robot& find_robot(std::string_view name) const;
+  const Sensor& find_sensor(std::string_view name) const;
 
   std::unique_ptr<World> world_;
   std::vector<Robot> robots_;

@@ -63,7 +63,7 @@ struct TaskContext {
   RandomStreams& streams;
   TraceRecorder& trace;
   ProgressFn progress;
-  AssetCache* assets = nullptr;
+  AssetCache* assets = nullptr;  ///< never nullptr when the runner calls a task
 };
 
 /// One task: builds its plant, its controllers and its metrics from a resolved parameter set.

@@ -1,0 +1,97 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "tandem/robots/cartesian_impedance.hpp"
+#include "tandem/robots/robot_data.hpp"
+#include "tandem/robots/robot_model.hpp"
+#include "tandem/tasks/episode.hpp"
+#include "tandem/tasks/scene.hpp"
+
+namespace tandem {
+
+/// One arm of a Bullet scene: a named chain of a scene robot, and the wrist F/T sensor that
+/// carries its tool.
+struct ArmSpec {
+  std::string robot;   ///< a RobotSpec::name of the scene
+  std::string chain;   ///< a chain of that robot's model (its `.chains.toml`)
+  std::string sensor;  ///< a SensorSpec::name of the scene; its link and every distal link are
+                       ///< the tool, whose weight is subtracted from the reading
+  /// Axes of the impedance gains of the arm's commands.
+  ImpedanceFrame impedance_frame = ImpedanceFrame::kWorld;
+  /// Joint-space damping on the chain dofs [N m s/rad].
+  double joint_damping = 0.5;
+};
+
+/// The EpisodeWorld of Bullet tasks: a built Scene whose arms are driven by Cartesian impedance
+/// (or joint torques) with the robot's gravity term added once per robot, however many arms it
+/// has. Each control tick it turns every arm's command into joint torques at the configuration it
+/// last observed and holds them over the tick's physics steps.
+///
+/// Observation of an arm (ArmObservation): its chain's joint positions and velocities as
+/// Bullet integrates them, its TCP pose and twist in W from the robot model at its base pose,
+/// and its wrist reading turned into the wrench the tool exerts on its environment: the sensor
+/// reading minus the tool's known static weight (its links' URDF masses and centres of mass),
+/// negated, moved to the TCP and rotated into W. The tool's inertia is not compensated: an
+/// accelerating tool reads -m a, as on a robot.
+class BulletArmsWorld final : public EpisodeWorld {
+ public:
+  /// Takes the scene; throws InputError naming the arm for an unknown robot, chain or sensor,
+  /// or a sensor on another robot.
+  BulletArmsWorld(Scene scene, const std::vector<ArmSpec>& arms);
+  BulletArmsWorld(const BulletArmsWorld&) = delete;
+  BulletArmsWorld& operator=(const BulletArmsWorld&) = delete;
+
+  Plant plant() const override { return Plant::kBullet; }
+  int arms() const override { return static_cast<int>(arms_.size()); }
+  void observe(int arm, ArmObservation& observation) override;
+  void command(int arm, const ArmCommand& command) override;
+  void step() override;
+  Status status() const override { return scene_.world().status(); }
+
+  Scene& scene() { return scene_; }
+  const Scene& scene() const { return scene_; }
+  /// Sets an arm's robot joint positions (all the robot's dofs) at rest, before the episode.
+  void set_robot_configuration(int arm, const Eigen::Ref<const Eigen::VectorXd>& q);
+  /// The TCP pose of an arm for the robot's current joint positions.
+  Eigen::Isometry3d tcp_pose(int arm);
+  /// The base pose X_WB of an arm's robot.
+  const Eigen::Isometry3d& base_pose(int arm) const;
+
+ private:
+  struct Robot {
+    MultiBodyHandle handle;
+    std::shared_ptr<const RobotModel> model;
+    RobotData data;
+    Eigen::Isometry3d X_WB;
+    Eigen::VectorXd q;
+    Eigen::VectorXd qdot;
+    Eigen::VectorXd tau;          // held over the tick's physics steps
+    Eigen::VectorXd tau_scratch;  // one arm's or the gravity term
+    bool dirty = true;            // a command arrived since tau was summed
+  };
+  struct Arm {
+    int robot = 0;
+    const KinematicChain* chain = nullptr;
+    SensorHandle sensor;
+    int sensor_link = 0;
+    Eigen::Isometry3d X_LS = Eigen::Isometry3d::Identity();
+    double tool_mass_kg = 0.0;
+    Eigen::Vector3d p_LToolCom_L = Eigen::Vector3d::Zero();  // tool's centre of mass in L
+    CartesianImpedanceParams impedance;
+    CartesianTarget target;
+    Eigen::VectorXd tau;  // this arm's torques on its robot's dofs
+  };
+  void read_state(Robot& robot);
+  void sum_torques(Robot& robot);
+
+  Scene scene_;
+  std::vector<Robot> robots_;
+  std::vector<Arm> arms_;
+};
+
+}  // namespace tandem

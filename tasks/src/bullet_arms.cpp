@@ -1,0 +1,182 @@
+#include "tandem/tasks/bullet_arms.hpp"
+
+#include <utility>
+
+#include "tandem/core/check.hpp"
+#include "tandem/core/input_error.hpp"
+#include "tandem/robots/gravity.hpp"
+#include "tandem/robots/kinematics.hpp"
+
+namespace tandem {
+
+BulletArmsWorld::BulletArmsWorld(Scene scene, const std::vector<ArmSpec>& arms)
+    : scene_(std::move(scene)) {
+  const std::vector<std::string> robot_names = scene_.robot_names();
+  std::vector<int> robot_slot(robot_names.size(), -1);
+  for (std::size_t a = 0; a < arms.size(); ++a) {
+    const ArmSpec& spec = arms[a];
+    const std::string context = "arm " + std::to_string(a) + " (robot '" + spec.robot + "')";
+    std::size_t r = 0;
+    while (r < robot_names.size() && robot_names[r] != spec.robot) ++r;
+    if (r == robot_names.size()) throw InputError(context + ": the scene has no such robot");
+    if (robot_slot[r] < 0) {
+      robot_slot[r] = static_cast<int>(robots_.size());
+      const std::shared_ptr<const RobotModel>& model = scene_.robot_model(spec.robot);
+      const MultiBodyHandle handle = scene_.robot(spec.robot);
+      const int dofs = model->num_dofs();
+      robots_.push_back(Robot{handle, model, RobotData(*model),
+                              scene_.world().multibody(handle).base_pose(),
+                              Eigen::VectorXd::Zero(dofs), Eigen::VectorXd::Zero(dofs),
+                              Eigen::VectorXd::Zero(dofs), Eigen::VectorXd::Zero(dofs), true});
+    }
+    Robot& robot = robots_[static_cast<std::size_t>(robot_slot[r])];
+    Arm arm;
+    arm.robot = robot_slot[r];
+    with_context(context, [&] { arm.chain = &robot.model->chain(spec.chain); });
+    const Scene::SensorPlacement& placement = with_context(
+        context,
+        [&]() -> const Scene::SensorPlacement& { return scene_.sensor_placement(spec.sensor); });
+    if (placement.robot != spec.robot) {
+      throw InputError(context + ": sensor '" + spec.sensor + "' is on robot '" + placement.robot +
+                       "'");
+    }
+    arm.sensor = scene_.sensor(spec.sensor);
+    arm.sensor_link = placement.link;
+    arm.X_LS = placement.X_LS;
+    arm.impedance.frame = spec.impedance_frame;
+    arm.impedance.joint_damping = spec.joint_damping;
+    arm.tau = Eigen::VectorXd::Zero(robot.model->num_dofs());
+    arms_.push_back(std::move(arm));
+  }
+  for (Robot& robot : robots_) read_state(robot);
+}
+
+void BulletArmsWorld::read_state(Robot& robot) {
+  const MultiBody& body = scene_.world().multibody(robot.handle);
+  body.joint_positions(robot.q);
+  body.joint_velocities(robot.qdot);
+  forward_kinematics(*robot.model, robot.data, robot.q);
+}
+
+void BulletArmsWorld::set_robot_configuration(int arm, const Eigen::Ref<const Eigen::VectorXd>& q) {
+  TANDEM_CHECK(arm >= 0 && arm < arms(), "arm index of this world");
+  Robot& robot = robots_[static_cast<std::size_t>(arms_[static_cast<std::size_t>(arm)].robot)];
+  MultiBody& body = scene_.world().multibody(robot.handle);
+  body.set_joint_positions(q);
+  body.set_joint_velocities(Eigen::VectorXd::Zero(body.num_dofs()));
+  read_state(robot);
+}
+
+Eigen::Isometry3d BulletArmsWorld::tcp_pose(int arm) {
+  TANDEM_CHECK(arm >= 0 && arm < arms(), "arm index of this world");
+  const Arm& a = arms_[static_cast<std::size_t>(arm)];
+  Robot& robot = robots_[static_cast<std::size_t>(a.robot)];
+  read_state(robot);
+  return tip_pose_W(robot.data, *a.chain, robot.X_WB);
+}
+
+const Eigen::Isometry3d& BulletArmsWorld::base_pose(int arm) const {
+  TANDEM_CHECK(arm >= 0 && arm < arms(), "arm index of this world");
+  return robots_[static_cast<std::size_t>(arms_[static_cast<std::size_t>(arm)].robot)].X_WB;
+}
+
+void BulletArmsWorld::observe(int arm, ArmObservation& o) {
+  TANDEM_CHECK(arm >= 0 && arm < arms(), "arm index of this world");
+  const Arm& a = arms_[static_cast<std::size_t>(arm)];
+  Robot& robot = robots_[static_cast<std::size_t>(a.robot)];
+  read_state(robot);
+  const KinematicChain& chain = *a.chain;
+  const int n = chain.num_dofs();
+  if (o.q.size() != n) o.q.resize(n);
+  if (o.qdot.size() != n) o.qdot.resize(n);
+  for (int k = 0; k < n; ++k) {
+    const int dof = chain.dofs[static_cast<std::size_t>(k)].value;
+    o.q[k] = robot.q[dof];
+    o.qdot[k] = robot.qdot[dof];
+  }
+  o.X_WTcp = tip_pose_W(robot.data, chain, robot.X_WB);
+  o.V_WTcp_W = tip_twist_W(*robot.model, robot.data, chain, robot.X_WB, robot.qdot);
+
+  // The tool: the sensor's link and every link distal to it (parents come first in the model).
+  const RobotModel& model = *robot.model;
+  double mass_kg = 0.0;
+  Eigen::Vector3d moment_W = Eigen::Vector3d::Zero();  // sum of m_i p_WCom_i
+  for (int i = a.sensor_link; i < model.num_links(); ++i) {
+    int up = i;
+    while (up > a.sensor_link) up = model.link(LinkIndex{up}).parent.value;
+    if (up != a.sensor_link) continue;
+    const RobotLink& link = model.link(LinkIndex{i});
+    if (link.mass_kg <= 0.0) continue;
+    const Eigen::Isometry3d X_WLi = link_pose_W(robot.data, robot.X_WB, LinkIndex{i});
+    mass_kg += link.mass_kg;
+    moment_W += link.mass_kg * (X_WLi * link.p_LCom_L);
+  }
+  const Eigen::Isometry3d X_WS =
+      link_pose_W(robot.data, robot.X_WB, LinkIndex{a.sensor_link}) * a.X_LS;
+  const Wrench& reading_S = scene_.world().sensor_wrench(a.sensor);
+  const Eigen::Matrix3d& R_WS = X_WS.linear();
+  const Eigen::Vector3d& p_WS = X_WS.translation();
+  // The wrench on the tool from contacts and grasps: the reading minus the tool's weight.
+  const Eigen::Vector3d weight_W = mass_kg * scene_.world().params().gravity_W;
+  const Eigen::Vector3d p_WCom = mass_kg > 0.0 ? Eigen::Vector3d(moment_W / mass_kg) : p_WS;
+  const Eigen::Vector3d f_contact_W = R_WS * reading_S.head<3>() - weight_W;
+  const Eigen::Vector3d tau_contact_S_W =
+      R_WS * reading_S.tail<3>() - (p_WCom - p_WS).cross(weight_W);
+  // Moved to the TCP and negated: what the tool exerts on its environment.
+  const Eigen::Vector3d tau_contact_Tcp_W =
+      tau_contact_S_W + (p_WS - o.X_WTcp.translation()).cross(f_contact_W);
+  o.F_env_W.head<3>() = -f_contact_W;
+  o.F_env_W.tail<3>() = -tau_contact_Tcp_W;
+}
+
+void BulletArmsWorld::command(int arm, const ArmCommand& command) {
+  TANDEM_CHECK(arm >= 0 && arm < arms(), "arm index of this world");
+  Arm& a = arms_[static_cast<std::size_t>(arm)];
+  Robot& robot = robots_[static_cast<std::size_t>(a.robot)];
+  switch (command.mode) {
+    case CommandMode::kImpedance:
+    case CommandMode::kPosition:  // a Bullet arm tracks a position through its impedance
+      a.target.X_WT = command.X_WT;
+      a.target.V_WT_W = command.V_WT_W;
+      a.target.F_W = command.F_ff_W;
+      a.impedance.stiffness_n_per_m = command.stiffness_n_per_m;
+      a.impedance.stiffness_nm_per_rad = command.stiffness_nm_per_rad;
+      a.impedance.damping_ns_per_m = command.damping_ns_per_m;
+      a.impedance.damping_nms_per_rad = command.damping_nms_per_rad;
+      cartesian_impedance_torques(*robot.model, robot.data, *a.chain, robot.X_WB, robot.q,
+                                  robot.qdot, a.target, a.impedance, a.tau);
+      break;
+    case CommandMode::kJointTorque: {
+      const KinematicChain& chain = *a.chain;
+      TANDEM_CHECK(command.tau.size() == chain.num_dofs(), "one torque per chain dof");
+      a.tau.setZero();
+      for (int k = 0; k < chain.num_dofs(); ++k) {
+        a.tau[chain.dofs[static_cast<std::size_t>(k)].value] = command.tau[k];
+      }
+      break;
+    }
+  }
+  robot.dirty = true;
+}
+
+void BulletArmsWorld::sum_torques(Robot& robot) {
+  forward_kinematics(*robot.model, robot.data, robot.q);
+  gravity_torques(*robot.model, robot.data, robot.X_WB, scene_.world().params().gravity_W,
+                  robot.tau);
+  const int slot = static_cast<int>(&robot - robots_.data());
+  for (const Arm& a : arms_) {
+    if (a.robot == slot) robot.tau += a.tau;
+  }
+  robot.dirty = false;
+}
+
+void BulletArmsWorld::step() {
+  World& world = scene_.world();
+  for (Robot& robot : robots_) {
+    if (robot.dirty) sum_torques(robot);
+    world.multibody(robot.handle).add_joint_torques(robot.tau);
+  }
+  world.step();
+}
+
+}  // namespace tandem
