@@ -129,6 +129,8 @@ std::string type_text(const ParamSpec& spec) {
       return "int " + spec.range.to_string();
     case ParamType::kDouble:
       return "real " + spec.range.to_string();
+    case ParamType::kFile:
+      return "file";
     case ParamType::kChoice: {
       std::string text;
       for (const auto& c : spec.choices) text += (text.empty() ? "" : "|") + c;
@@ -152,7 +154,7 @@ std::string scenario_toml(const TaskDescription& task) {
     std::string comment = spec.unit.empty() ? "" : spec.unit + "; ";
     if (spec.type == ParamType::kInt || spec.type == ParamType::kDouble) {
       comment += spec.range.to_string() + "; ";
-    } else if (spec.type == ParamType::kChoice) {
+    } else if (spec.type == ParamType::kChoice || spec.type == ParamType::kFile) {
       comment += type_text(spec) + "; ";
     }
     return key + " = " + value_text(spec.default_value) + "  # " + comment + spec.description +

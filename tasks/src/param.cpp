@@ -18,6 +18,8 @@ std::string_view param_type_phrase(ParamType type) {
       return "a number";
     case ParamType::kChoice:
       return "a string";
+    case ParamType::kFile:
+      return "a file name (a string)";
   }
   return "a value";
 }
@@ -66,6 +68,15 @@ ParamSpec ParamSpec::flag(std::string name, bool default_value, std::string desc
   spec.name = std::move(name);
   spec.type = ParamType::kBool;
   spec.default_value = default_value;
+  spec.description = std::move(description);
+  return spec;
+}
+
+ParamSpec ParamSpec::file(std::string name, std::string default_value, std::string description) {
+  ParamSpec spec;
+  spec.name = std::move(name);
+  spec.type = ParamType::kFile;
+  spec.default_value = std::move(default_value);
   spec.description = std::move(description);
   return spec;
 }
@@ -140,6 +151,17 @@ std::string ParamSpec::check(const ParamValue& value) const {
       }
       return quoted + " must be one of " + join_choices(choices) + ", got '" + *text + "'";
     }
+    case ParamType::kFile: {
+      const auto* text = std::get_if<std::string>(&value);
+      if (text == nullptr) {
+        return quoted + " expects " + std::string(param_type_phrase(type)) + ", got " +
+               param_value_text(value);
+      }
+      if (text->empty() || text->find('\0') != std::string::npos) {
+        return quoted + " expects a file name, got \"" + *text + "\"";
+      }
+      return {};
+    }
   }
   return {};
 }
@@ -200,6 +222,10 @@ std::int64_t ParamSet::integer(std::string_view name) const {
 bool ParamSet::flag(std::string_view name) const { return typed<bool>(find(name), name); }
 
 const std::string& ParamSet::choice(std::string_view name) const {
+  return typed<std::string>(find(name), name);
+}
+
+const std::string& ParamSet::file(std::string_view name) const {
   return typed<std::string>(find(name), name);
 }
 

@@ -126,6 +126,7 @@ std::optional<ParamValue> parse_text(const ParamSpec& spec, const std::string& t
       return ParamValue{value};
     }
     case ParamType::kChoice:
+    case ParamType::kFile:
       return ParamValue{text};
   }
   return std::nullopt;

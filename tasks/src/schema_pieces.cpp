@@ -1,5 +1,7 @@
 #include "tandem/tasks/schema_pieces.hpp"
 
+#include <numbers>
+
 namespace tandem {
 
 ParamBinding<WorldConfig> world_binding(const WorldConfig& defaults, bool bullet) {
@@ -60,6 +62,86 @@ ParamBinding<PeerChannelParams> channel_binding(double latency_s, double drop_ra
   b.real("channel.drop_rate", &PeerChannelParams::drop_rate, drop_rate,
          ParamRange::closed(0.0, 1.0), "",
          "probability that a peer message is lost (1: the peers never hear each other)");
+  return b;
+}
+
+namespace {
+
+Eigen::Isometry3d yaw_pose(double x_m, double y_m, double z_m, double yaw_deg) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::AngleAxisd(yaw_deg * std::numbers::pi / 180.0, Eigen::Vector3d::UnitZ())
+                   .toRotationMatrix();
+  X.translation() = Eigen::Vector3d(x_m, y_m, z_m);
+  return X;
+}
+
+const ChoiceTable<BodyShape> kBodyShapes{
+    {"box", BodyShape::kBox}, {"sphere", BodyShape::kSphere}, {"mesh", BodyShape::kMesh}};
+
+}  // namespace
+
+RobotSpec RobotPlacement::spec(std::string name) const {
+  RobotSpec robot;
+  robot.name = std::move(name);
+  robot.urdf = urdf;
+  robot.X_WB = yaw_pose(x_m, y_m, z_m, yaw_deg);
+  robot.fixed_base = true;
+  robot.material.friction = friction;
+  return robot;
+}
+
+ParamBinding<RobotPlacement> robot_binding(const std::string& prefix, const RobotPlacement& d) {
+  using R = RobotPlacement;
+  const ParamRange position = ParamRange::closed(-100.0, 100.0);
+  ParamBinding<R> b;
+  b.file(prefix + ".urdf", &R::urdf, d.urdf.string(),
+         "robot URDF, in the data folder or absolute (a .chains.toml beside it names its chains)");
+  b.real(prefix + ".base_x_m", &R::x_m, d.x_m, position, "m", "base position x in W");
+  b.real(prefix + ".base_y_m", &R::y_m, d.y_m, position, "m", "base position y in W");
+  b.real(prefix + ".base_z_m", &R::z_m, d.z_m, position, "m", "base position z in W");
+  b.real(prefix + ".base_yaw_deg", &R::yaw_deg, d.yaw_deg, ParamRange::closed(-360.0, 360.0), "deg",
+         "base turned about z of W");
+  b.real(prefix + ".friction", &R::friction, d.friction, ParamRange::closed(0.0, 10.0), "",
+         "friction coefficient of the robot's links");
+  return b;
+}
+
+BodySpec BodyPlacement::spec(std::string name) const {
+  BodySpec body;
+  body.name = std::move(name);
+  body.shape = shape;
+  body.size_m = Eigen::Vector3d(size_x_m, size_y_m, size_z_m);
+  body.radius_m = radius_m;
+  body.mesh = mesh;
+  body.mesh_scale = Eigen::Vector3d::Constant(mesh_scale);
+  body.mass_kg = mass_kg;
+  body.X_WB = yaw_pose(x_m, y_m, z_m, yaw_deg);
+  body.material.friction = friction;
+  return body;
+}
+
+ParamBinding<BodyPlacement> body_binding(const std::string& prefix, const BodyPlacement& d) {
+  using B = BodyPlacement;
+  const ParamRange position = ParamRange::closed(-100.0, 100.0);
+  const ParamRange size{0.0, 100.0, true, false};
+  ParamBinding<B> b;
+  b.choice(prefix + ".shape", &B::shape, kBodyShapes, d.shape, "collision shape");
+  b.file(prefix + ".mesh", &B::mesh, d.mesh.string(),
+         "mesh file (OBJ or STL) of a mesh body, in the data folder or absolute");
+  b.real(prefix + ".mesh_scale", &B::mesh_scale, d.mesh_scale, size, "", "scale of the mesh");
+  b.real(prefix + ".size_x_m", &B::size_x_m, d.size_x_m, size, "m", "box edge along x");
+  b.real(prefix + ".size_y_m", &B::size_y_m, d.size_y_m, size, "m", "box edge along y");
+  b.real(prefix + ".size_z_m", &B::size_z_m, d.size_z_m, size, "m", "box edge along z");
+  b.real(prefix + ".radius_m", &B::radius_m, d.radius_m, size, "m", "sphere radius");
+  b.real(prefix + ".mass_kg", &B::mass_kg, d.mass_kg, ParamRange::closed(0.0, 1e4), "kg",
+         "mass; 0 makes the body static");
+  b.real(prefix + ".x_m", &B::x_m, d.x_m, position, "m", "position x in W");
+  b.real(prefix + ".y_m", &B::y_m, d.y_m, position, "m", "position y in W");
+  b.real(prefix + ".z_m", &B::z_m, d.z_m, position, "m", "position z in W");
+  b.real(prefix + ".yaw_deg", &B::yaw_deg, d.yaw_deg, ParamRange::closed(-360.0, 360.0), "deg",
+         "turned about z of W");
+  b.real(prefix + ".friction", &B::friction, d.friction, ParamRange::closed(0.0, 10.0), "",
+         "friction coefficient");
   return b;
 }
 

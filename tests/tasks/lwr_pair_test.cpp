@@ -74,6 +74,19 @@ TEST(LwrPair, TwentyMillisecondsOfLatencyStillMeetTheGoal) {
   EXPECT_GT(metric(raw, "height_gap_m"), 2.0 * metric(predicted, "height_gap_m"));
 }
 
+// The robots' files and base poses are scenario parameters: the right robot moved across to face
+// the left one reaches from elsewhere and the pair still ends level.
+TEST(LwrPair, TheSceneComesFromTheScenario) {
+  const RunOutcome moved =
+      run_pair("coupled",
+               {{"right.base_x_m", "0.9"}, {"right.base_y_m", "0"}, {"right.base_yaw_deg", "180"}});
+  const RunOutcome standard = run_pair("coupled", {});
+  EXPECT_TRUE(moved.result.status.is_ok()) << moved.result.status.to_string();
+  const int x = moved.trace.find_column("right_tcp_x_m");
+  // The same joint angles from a base turned the other way: the TCP starts elsewhere.
+  EXPECT_GT(std::abs(moved.trace.value(0, x) - standard.trace.value(0, x)), 0.1);
+}
+
 // At rest the DMP of arm i satisfies beta_z (g_i - y_i) = -C_i with C_i = gain k (y_peer - y_i)
 // (eq 10, rest distance 0), so the gap e = y_2 - y_1 of goals Delta apart settles at
 //   e = Delta / (1 + 2 gain k / beta_z),

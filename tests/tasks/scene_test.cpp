@@ -8,6 +8,8 @@
 
 #include "input_error_message.hpp"
 #include "tandem/tasks/assets.hpp"
+#include "tandem/tasks/scenario.hpp"
+#include "tandem/tasks/schema_pieces.hpp"
 
 namespace tandem {
 namespace {
@@ -254,6 +256,50 @@ TEST(BuildScene, BadNumbersAreInputErrors) {
             "scene: sensor 'ft_left': X_LS is not finite");
   EXPECT_EQ(error_of([](SceneSpec& s) { s.ground_height_m = NAN; }),
             "scene: ground_height_m must be finite, got nan");
+}
+
+// The scene as scenario parameters (schema_pieces.hpp): a robot and a mesh body placed by
+// `--set`-style overrides land where the parameters say, with their files from the data folder.
+TEST(BuildScene, RobotsAndBodiesPlacedByScenarioParameters) {
+  struct Config {
+    RobotPlacement arm;
+    BodyPlacement cup;
+  };
+  ParamBinding<Config> binding;
+  binding.include(&Config::arm, robot_binding("arm", {"robots/lwr/lwr.urdf"}));
+  BodyPlacement cup_defaults;
+  cup_defaults.shape = BodyShape::kMesh;
+  cup_defaults.mesh = "meshes/cup.obj";
+  cup_defaults.mass_kg = 0.2;
+  binding.include(&Config::cup, body_binding("cup", cup_defaults));
+  TaskDescription description;
+  description.params = binding.specs();
+  std::vector<ParamOverride> overrides;
+  for (const char* set : {"arm.base_x_m=1.5", "arm.base_yaw_deg=90", "cup.x_m=0.7", "cup.z_m=0.4",
+                          "cup.mesh_scale=2", "cup.friction=0.9"}) {
+    overrides.push_back(parse_set_argument(set));
+  }
+  const Config c = binding.read(resolve_params(description, overrides));
+  SceneSpec spec;
+  spec.robots.push_back(c.arm.spec("arm"));
+  spec.bodies.push_back(c.cup.spec("cup"));
+  AssetCache assets = source_assets();
+  Scene scene = build_scene(spec, assets);
+  const Eigen::Isometry3d X_WB = scene.world().multibody(scene.robot("arm")).base_pose();
+  EXPECT_LT((X_WB.translation() - Eigen::Vector3d(1.5, 0.0, 0.0)).norm(), 1e-12);
+  // Turned 90 deg about z: the base's x axis is W's y.
+  EXPECT_LT((X_WB.linear().col(0) - Eigen::Vector3d::UnitY()).norm(), 1e-12);
+  const Eigen::Isometry3d X_WCup = scene.world().body_pose(scene.body("cup"));
+  EXPECT_LT((X_WCup.translation() - Eigen::Vector3d(0.7, 0.0, 0.4)).norm(), 1e-12);
+  EXPECT_EQ(spec.bodies[0].mesh_scale, Eigen::Vector3d::Constant(2.0));
+  EXPECT_EQ(spec.bodies[0].material.friction, 0.9);
+  // A file the data folder lacks is named with the entry.
+  overrides.push_back(parse_set_argument("cup.mesh=meshes/none.obj"));
+  SceneSpec missing;
+  missing.bodies.push_back(binding.read(resolve_params(description, overrides)).cup.spec("cup"));
+  const std::string message = message_of([&] { build_scene(missing, assets); });
+  EXPECT_NE(message.find("scene: body 'cup'"), std::string::npos) << message;
+  EXPECT_NE(message.find("meshes/none.obj"), std::string::npos) << message;
 }
 
 }  // namespace

@@ -6,7 +6,6 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <memory>
-#include <numbers>
 #include <string>
 #include <utility>
 #include <vector>
@@ -33,6 +32,8 @@ const ChoiceTable<Coupling> kControllers{{"coupled", Coupling::kCoupled},
 
 struct LwrPairConfig {
   WorldConfig world;
+  RobotPlacement left;
+  RobotPlacement right;
   double duration_s = 0.0;
   double tau_s = 0.0;
   int kernels = 0;
@@ -53,6 +54,9 @@ ParamBinding<LwrPairConfig> make_binding() {
   const auto positive = ParamRange::positive();
   ParamBinding<C> b;
   b.include(&C::world, world_binding(WorldConfig{1e-3, 10, 500.0}, true));
+  // The right robot stands turned 90 degrees: the same joint angles reach in another direction.
+  b.include(&C::left, robot_binding("left", {"robots/lwr/lwr.urdf", 0.0, 0.45, 0.0, 0.0, 0.5}));
+  b.include(&C::right, robot_binding("right", {"robots/lwr/lwr.urdf", 0.0, -0.45, 0.0, 90.0, 0.5}));
   b.real("duration_s", &C::duration_s, 3.5, {0.0, 600.0, true, false}, "s", "simulated time");
   b.real("dmp.tau_s", &C::tau_s, 2.0, {0.0, 60.0, true, false}, "s",
          "duration of the demonstrations and of the DMPs");
@@ -219,13 +223,6 @@ Eigen::MatrixXd minimum_jerk(const Eigen::Vector3d& p0, const Eigen::Vector3d& p
   return demo;
 }
 
-Eigen::Isometry3d base_pose(double yaw_rad, const Eigen::Vector3d& p_W) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  X.translation() = p_W;
-  return X;
-}
-
 class LwrPairTask final : public Task {
  public:
   LwrPairTask() : binding_(make_binding()) {
@@ -259,14 +256,8 @@ class LwrPairTask final : public Task {
     spec.world.step_s = c.world.physics_dt_s;
     spec.world.solver_iterations = c.world.solver_iterations;
     const char* names[2] = {"left", "right"};
-    // The right robot stands turned 90 degrees: the same joint angles reach in another direction.
-    spec.robots.push_back(
-        {"left", "robots/lwr/lwr.urdf", base_pose(0.0, {0.0, 0.45, 0.0}), true, {}});
-    spec.robots.push_back({"right",
-                           "robots/lwr/lwr.urdf",
-                           base_pose(std::numbers::pi / 2, {0.0, -0.45, 0.0}),
-                           true,
-                           {}});
+    spec.robots.push_back(c.left.spec("left"));
+    spec.robots.push_back(c.right.spec("right"));
     for (const char* name : names) {
       spec.sensors.push_back({std::string(name) + "_wrist", name, "lwr_pad"});
     }

@@ -69,6 +69,15 @@ TEST_F(CmdRunTest, AnEmptyDataFolderNamesTheMissingAsset) {
   EXPECT_FALSE(fs::exists(dir_ / "o")) << r.err;
 }
 
+// A scene file that is not there: exit 2 naming the robot, the file and the data folder.
+TEST_F(CmdRunTest, AMissingRobotFileIsNamed) {
+  const Result r = run("run lwr-pair --quiet --out o --set left.urdf=robots/nope.urdf");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("robot 'left'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("robots/nope.urdf"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "o")) << r.err;
+}
+
 TEST_F(CmdRunTest, RunWritesMetricsAndTraceAndASummary) {
   const Result r = run("run moving-contact --controller fb+ff --seed 3 --out o" + kShort);
   ASSERT_EQ(r.status, 0) << r.err;

@@ -10,8 +10,10 @@
 namespace tandem {
 
 /// Type of a task parameter. Strings exist only at the edges: a `kChoice` parameter is one of a
-/// fixed list of names that the task maps to its own enum once, before the run.
-enum class ParamType { kBool, kInt, kDouble, kChoice };
+/// fixed list of names that the task maps to its own enum once, before the run; a `kFile`
+/// parameter names an asset file (a URDF, a mesh), relative to the data folder or absolute,
+/// loaded through the AssetCache when the run builds its scene.
+enum class ParamType { kBool, kInt, kDouble, kChoice, kFile };
 
 /// A typed parameter value: bool, integer, real number or choice name.
 using ParamValue = std::variant<bool, std::int64_t, double, std::string>;
@@ -53,6 +55,7 @@ struct ParamSpec {
   static ParamSpec integer(std::string name, std::int64_t default_value, ParamRange range,
                            std::string description);
   static ParamSpec flag(std::string name, bool default_value, std::string description);
+  static ParamSpec file(std::string name, std::string default_value, std::string description);
   static ParamSpec choice(std::string name, std::string default_value,
                           std::vector<std::string> choices, std::string description);
 
@@ -80,6 +83,7 @@ class ParamSet {
   std::int64_t integer(std::string_view name) const;
   bool flag(std::string_view name) const;
   const std::string& choice(std::string_view name) const;
+  const std::string& file(std::string_view name) const;
 
   const ParamValue* find(std::string_view name) const;
   const std::vector<std::pair<std::string, ParamValue>>& entries() const { return entries_; }

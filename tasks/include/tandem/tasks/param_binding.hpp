@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <string_view>
@@ -66,6 +67,14 @@ class ParamBinding {
                      std::string description) {
     add(ParamSpec::flag(name, default_value, std::move(description)),
         [name, field](const ParamSet& p, Config& c) { c.*field = p.flag(name); });
+    return *this;
+  }
+
+  /// An asset file name (ParamType::kFile), read into a path.
+  ParamBinding& file(std::string name, std::filesystem::path Config::*field,
+                     std::string default_value, std::string description) {
+    add(ParamSpec::file(name, std::move(default_value), std::move(description)),
+        [name, field](const ParamSet& p, Config& c) { c.*field = p.file(name); });
     return *this;
   }
 

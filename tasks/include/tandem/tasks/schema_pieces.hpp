@@ -1,11 +1,13 @@
 #pragma once
 
+#include <filesystem>
 #include <string>
 
 #include "tandem/engine/ft_noise.hpp"
 #include "tandem/tasks/episode.hpp"
 #include "tandem/tasks/param_binding.hpp"
 #include "tandem/tasks/peer_channel.hpp"
+#include "tandem/tasks/scene.hpp"
 
 namespace tandem {
 
@@ -45,5 +47,44 @@ ParamBinding<FtNoiseParams> ft_noise_binding(const std::string& prefix);
 
 /// `channel.latency_s` and `channel.drop_rate` of the peer channels.
 ParamBinding<PeerChannelParams> channel_binding(double latency_s = 0.0, double drop_rate = 0.0);
+
+/// A robot of the scene as scenario parameters: `<prefix>.urdf` (a file of the data folder, or
+/// absolute), its base pose `<prefix>.base_x_m`, `.base_y_m`, `.base_z_m`, `.base_yaw_deg` (a
+/// turn about z of W) and its links' `<prefix>.friction`.
+struct RobotPlacement {
+  std::filesystem::path urdf;
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double z_m = 0.0;
+  double yaw_deg = 0.0;
+  double friction = 0.5;
+  /// The scene entry called `name` (fixed base).
+  RobotSpec spec(std::string name) const;
+};
+ParamBinding<RobotPlacement> robot_binding(const std::string& prefix,
+                                           const RobotPlacement& defaults);
+
+/// A rigid body of the scene as scenario parameters: `<prefix>.shape` (box, sphere or mesh),
+/// `.mesh` (the mesh file when the shape is mesh) and `.mesh_scale`, `.size_x_m`, `.size_y_m`,
+/// `.size_z_m` (box), `.radius_m` (sphere), `.mass_kg` (0: static), the pose `.x_m`, `.y_m`,
+/// `.z_m`, `.yaw_deg` and `.friction`.
+struct BodyPlacement {
+  BodyShape shape = BodyShape::kBox;
+  std::filesystem::path mesh;
+  double mesh_scale = 1.0;
+  double size_x_m = 0.1;
+  double size_y_m = 0.1;
+  double size_z_m = 0.1;
+  double radius_m = 0.05;
+  double mass_kg = 1.0;
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double z_m = 0.0;
+  double yaw_deg = 0.0;
+  double friction = 0.5;
+  /// The scene entry called `name`.
+  BodySpec spec(std::string name) const;
+};
+ParamBinding<BodyPlacement> body_binding(const std::string& prefix, const BodyPlacement& defaults);
 
 }  // namespace tandem
