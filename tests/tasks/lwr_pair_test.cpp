@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "tandem/engine/trace_recorder.hpp"
+#include "tandem/tasks/assets.hpp"
 #include "tandem/tasks/runner.hpp"
 #include "tandem/tasks/scenario.hpp"
 #include "tandem/tasks/task_registry.hpp"
@@ -33,6 +34,22 @@ TEST(LwrPair, RunsInBulletAndCountsTicksAndStepsApart) {
   // 3.5 s at 250 Hz control and 1 kHz physics.
   EXPECT_EQ(o.result.control_ticks, 875);
   EXPECT_EQ(o.result.physics_steps, 3500);
+}
+
+// Runs given the process's cache read the robot once: one URDF and its model for both robots of
+// the first run, nothing more for the next.
+TEST(LwrPair, RunsShareTheProcessAssets) {
+  const TaskRegistry registry = make_builtin_registry();
+  const Task& task = registry.get("lwr-pair");
+  const ParamSet params(task.describe().params);
+  AssetCache assets;
+  RunSettings settings;
+  settings.assets = &assets;
+  EXPECT_EQ(assets.loads(), 0);
+  run_task(task, "coupled", params, 1, settings);
+  EXPECT_EQ(assets.loads(), 2);
+  run_task(task, "uncoupled", params, 2, settings);
+  EXPECT_EQ(assets.loads(), 2);
 }
 
 TEST(LwrPair, ADroppedChannelGivesExactlyTheUncoupledTrace) {
