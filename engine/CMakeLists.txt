@@ -3,6 +3,7 @@ add_library(tandem_engine STATIC
   src/trace_recorder.cpp
   src/bullet_shapes.cpp
   src/contact_query.cpp
+  src/scene_recording.cpp
   src/divergence_check.cpp
   src/ft_sensor.cpp
   src/ft_noise.cpp

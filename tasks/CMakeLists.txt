@@ -58,6 +58,35 @@ configure_file(src/build_config.hpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/tandem_tasks_build_config.hpp @ONLY)
 target_include_directories(tandem_tasks PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
+# The report viewer's JavaScript bundle (report/): npm installs the pinned packages of
+# report/package-lock.json into report/node_modules, then report/build.mjs bundles the viewer
+# into one script that report_bundle.cpp links into the binary.
+find_program(TANDEM_NODE node REQUIRED)
+find_program(TANDEM_NPM npm REQUIRED)
+set(tandem_report_dir ${PROJECT_SOURCE_DIR}/report)
+set(tandem_report_bundle ${CMAKE_BINARY_DIR}/report/tandem-report.js)
+file(GLOB tandem_report_sources CONFIGURE_DEPENDS ${tandem_report_dir}/src/*.js
+     ${tandem_report_dir}/src/*.css)
+add_custom_command(
+  OUTPUT ${CMAKE_BINARY_DIR}/report/npm-ci.stamp
+  COMMAND ${TANDEM_NPM} ci --no-audit --no-fund --loglevel=error
+  COMMAND ${CMAKE_COMMAND} -E touch ${CMAKE_BINARY_DIR}/report/npm-ci.stamp
+  WORKING_DIRECTORY ${tandem_report_dir}
+  DEPENDS ${tandem_report_dir}/package.json ${tandem_report_dir}/package-lock.json
+  COMMENT "npm ci: the report viewer's packages"
+  VERBATIM)
+add_custom_command(
+  OUTPUT ${tandem_report_bundle}
+  COMMAND ${TANDEM_NODE} ${tandem_report_dir}/build.mjs ${tandem_report_bundle}
+  DEPENDS ${CMAKE_BINARY_DIR}/report/npm-ci.stamp ${tandem_report_dir}/build.mjs
+          ${tandem_report_sources}
+  COMMENT "Bundling the report viewer"
+  VERBATIM)
+add_custom_target(tandem_report_bundle DEPENDS ${tandem_report_bundle})
+set_source_files_properties(cli/report_bundle.cpp PROPERTIES
+  OBJECT_DEPENDS ${tandem_report_bundle}
+  COMPILE_DEFINITIONS "TANDEM_REPORT_BUNDLE=\"${tandem_report_bundle}\"")
+
 # The command line: build/tandem.
 add_executable(tandem
   cli/main.cpp
@@ -65,8 +94,11 @@ add_executable(tandem
   cli/cmd_freq.cpp
   cli/cmd_mesh.cpp
   cli/cmd_model.cpp
+  cli/cmd_report.cpp
   cli/cmd_run.cpp
+  cli/report_bundle.cpp
 )
+add_dependencies(tandem tandem_report_bundle)
 target_link_libraries(tandem PRIVATE tandem::tasks CLI11::CLI11)
 target_compile_definitions(tandem PRIVATE TANDEM_VERSION="${PROJECT_VERSION}")
 tandem_target_defaults(tandem)

@@ -80,4 +80,23 @@ ContactSummary World::contact_between(BodyRef a, BodyRef b) const {
   return out;
 }
 
+void World::contact_points(std::vector<ContactPoint>& out) const {
+  out.clear();
+  const double inv_dt = 1.0 / params_.step_s;
+  btDispatcher& dispatcher = *impl_->dispatcher;
+  for (int m = 0; m < dispatcher.getNumManifolds(); ++m) {
+    const btPersistentManifold* manifold = dispatcher.getManifoldByIndexInternal(m);
+    for (int k = 0; k < manifold->getNumContacts(); ++k) {
+      const btManifoldPoint& pt = manifold->getContactPoint(k);
+      if (pt.getDistance() > 0.0 && pt.m_appliedImpulse == 0.0) continue;
+      ContactPoint c;
+      c.p_W = to_eigen(pt.getPositionWorldOnB());
+      c.force_W = inv_dt * to_eigen(pt.m_normalWorldOnB * pt.m_appliedImpulse +
+                                    pt.m_lateralFrictionDir1 * pt.m_appliedImpulseLateral1 +
+                                    pt.m_lateralFrictionDir2 * pt.m_appliedImpulseLateral2);
+      out.push_back(c);
+    }
+  }
+}
+
 }  // namespace tandem

@@ -89,4 +89,21 @@ Eigen::Vector3d World::soft_node_position(SoftBodyHandle patch, int node) const 
   return to_eigen(sb.m_nodes[node].m_x);
 }
 
+const std::string& World::soft_body_name(SoftBodyHandle patch) const {
+  return softs_.at(static_cast<std::size_t>(patch.index))->name;
+}
+
+std::vector<std::array<int, 3>> World::soft_faces(SoftBodyHandle patch) const {
+  const btSoftBody& sb = *softs_.at(static_cast<std::size_t>(patch.index))->body;
+  const btSoftBody::Node* first = &sb.m_nodes[0];
+  std::vector<std::array<int, 3>> faces;
+  faces.reserve(static_cast<std::size_t>(sb.m_faces.size()));
+  for (int f = 0; f < sb.m_faces.size(); ++f) {
+    const btSoftBody::Face& face = sb.m_faces[f];
+    faces.push_back({static_cast<int>(face.m_n[0] - first), static_cast<int>(face.m_n[1] - first),
+                     static_cast<int>(face.m_n[2] - first)});
+  }
+  return faces;
+}
+
 }  // namespace tandem

@@ -133,6 +133,8 @@ BodyHandle World::add_box(std::string name, const Eigen::Vector3d& size_m, doubl
   btCollisionShape* shape =
       impl_->keep(std::make_unique<btBoxShape>(to_bt(Eigen::Vector3d(size_m / 2))));
   body->rigid = make_rigid(shape, mass_kg);
+  body->geometry.type = BodyGeometry::Type::kBox;
+  body->geometry.size_m = size_m;
   return add_body(std::move(name), std::move(body), mass_kg, X_WB, material);
 }
 
@@ -143,6 +145,8 @@ BodyHandle World::add_sphere(std::string name, double radius_m, double mass_kg,
   auto body = std::make_unique<Body>();
   btCollisionShape* shape = impl_->keep(std::make_unique<btSphereShape>(radius_m));
   body->rigid = make_rigid(shape, mass_kg);
+  body->geometry.type = BodyGeometry::Type::kSphere;
+  body->geometry.radius_m = radius_m;
   return add_body(std::move(name), std::move(body), mass_kg, X_WB, material);
 }
 
@@ -159,6 +163,8 @@ BodyHandle World::add_mesh_body(std::string name, std::shared_ptr<const Triangle
     shape = impl_->bvh_meshes.back()->shape.get();
   }
   body->rigid = make_rigid(shape, mass_kg);
+  body->geometry.type = BodyGeometry::Type::kMesh;
+  body->geometry.mesh = mesh;
   body->mesh = std::move(mesh);
   return add_body(std::move(name), std::move(body), mass_kg, X_WB, material);
 }
@@ -172,11 +178,17 @@ BodyHandle World::add_ground(double height_m, const ContactMaterial& material) {
   btCollisionShape* shape =
       impl_->keep(std::make_unique<btBoxShape>(btVector3(kHalfSize, kHalfSize, 0.5)));
   body->rigid = make_rigid(shape, 0.0);
+  body->geometry.type = BodyGeometry::Type::kGround;
+  body->geometry.ground_height_m = height_m;
   std::string name = "ground";
   while (find_body(name).index >= 0) name += "_";
   Eigen::Isometry3d X_WG = Eigen::Isometry3d::Identity();
   X_WG.translation().z() = height_m - 0.5;
   return add_body(name, std::move(body), 0.0, X_WG, material);
+}
+
+const BodyGeometry& World::body_geometry(BodyHandle body) const {
+  return bodies_.at(static_cast<std::size_t>(body.index))->geometry;
 }
 
 const std::string& World::body_name(BodyHandle body) const {
@@ -248,6 +260,7 @@ GraspHandle World::make_grasp(MultiBodyHandle robot, int link, BodyHandle body) 
   impl_->world->addMultiBodyConstraint(grasp->constraint.get());
   grasp->active = true;
   grasps_.push_back(std::move(grasp));
+  events_.push_back({time_s(), "grasp " + mb.name() + "." + mb.model().links[static_cast<std::size_t>(link)].name + " " + target.name});
   return GraspHandle{static_cast<int>(grasps_.size()) - 1};
 }
 
@@ -256,6 +269,10 @@ void World::release(GraspHandle grasp) {
   if (!g.active) return;
   impl_->world->removeMultiBodyConstraint(g.constraint.get());
   g.active = false;
+  const MultiBody& mb = multibody(g.robot);
+  events_.push_back({time_s(), "release " + mb.name() + "." +
+                                   mb.model().links[static_cast<std::size_t>(g.link)].name + " " +
+                                   bodies_[static_cast<std::size_t>(g.body.index)]->name});
 }
 
 bool World::is_held(GraspHandle grasp) const {

@@ -77,6 +77,7 @@ struct World::Body {
   std::string name;
   std::unique_ptr<btRigidBody> rigid;
   std::shared_ptr<const TriangleMesh> mesh;
+  BodyGeometry geometry;
 };
 
 struct World::Grasp {

@@ -224,6 +224,7 @@ struct RunOptions {
   std::string seed = "1";
   std::string out;
   std::string trace_every = "1";
+  bool record = false;
   bool quiet = false;
 };
 
@@ -235,6 +236,7 @@ struct CompareOptions {
   std::string seeds = "1";
   std::string out;
   std::string trace_every = "1";
+  bool record = false;
   bool quiet = false;
 };
 
@@ -294,6 +296,8 @@ void add_run_commands(CLI::App& app, int& exit_code) {
                   "Seed of the run's random streams, an integer in [0, 2^63-1] (default 1)");
   run->add_option("--trace-every", run_options->trace_every,
                   "Keep one trace row in N control ticks (default 1: every tick)");
+  run->add_flag("--record", run_options->record,
+                "Record the Bullet scene into recording.json (record.rate_hz, record.contacts)");
   run->add_option("--out", run_options->out,
                   "Output folder (default out/<task>/<controller>/seed-<seed>)");
   run->add_flag("--quiet", run_options->quiet, "No summary table and no progress");
@@ -317,7 +321,8 @@ void add_run_commands(CLI::App& app, int& exit_code) {
             : std::filesystem::path(o.out);
     const std::string label = o.task + " " + controller + " seed " + std::to_string(seed);
     Progress progress(o.quiet);
-    RunSettings settings{progress.bar(label), dir / "trace.csv", trace_every, assets.get()};
+    RunSettings settings{progress.bar(label), dir / "trace.csv", trace_every, assets.get(),
+                         o.record};
     RunOutcome outcome = run_task(task, controller, params, seed, settings);
     progress.finished(label, outcome);
     write_run(dir, description, controller, seed, params, outcome);
@@ -339,6 +344,8 @@ void add_run_commands(CLI::App& app, int& exit_code) {
                       "Seeds 1..K for every controller, K in [1, 1000000]");
   compare->add_option("--trace-every", compare_options->trace_every,
                       "Keep one trace row in N control ticks (default 1: every tick)");
+  compare->add_flag("--record", compare_options->record,
+                    "Record each run's Bullet scene into its recording.json");
   compare->add_option("--out", compare_options->out, "Output folder (default out/<task>/compare)");
   compare->add_flag("--quiet", compare_options->quiet, "No progress lines");
   compare->callback([compare_options, assets, &exit_code]() {
@@ -372,7 +379,8 @@ void add_run_commands(CLI::App& app, int& exit_code) {
       for (const std::uint64_t seed : seeds) {
         const std::string label = o.task + " " + controller + " seed " + std::to_string(seed);
         const std::filesystem::path run_dir = dir / controller / ("seed-" + std::to_string(seed));
-        RunSettings settings{progress.bar(label), run_dir / "trace.csv", trace_every, assets.get()};
+        RunSettings settings{progress.bar(label), run_dir / "trace.csv", trace_every,
+                             assets.get(), o.record};
         RunOutcome outcome = run_task(task, controller, params, seed, settings);
         progress.finished(label, outcome);
         write_run(run_dir, description, controller, seed, params, outcome);

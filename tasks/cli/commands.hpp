@@ -24,5 +24,7 @@ void add_model_commands(CLI::App& app, int& exit_code);
 
 /// list, run, compare (cmd_run.cpp).
 void add_run_commands(CLI::App& app, int& exit_code);
+/// report (cmd_report.cpp).
+void add_report_commands(CLI::App& app, int& exit_code);
 
 }  // namespace tandem::cli

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <string>
 
 #include "tandem/core/check.hpp"
@@ -91,6 +92,14 @@ EpisodeStats run_episode(const EpisodeClock& clock, EpisodeWorld& world,
 
   // An in-memory trace gets its rows up front, so recording does not allocate.
   trace.reserve(static_cast<std::size_t>(clock.ticks / trace.decimation() + 1));
+  const World* bullet = world.bullet_world();
+  std::unique_ptr<SceneRecorder> recorder;
+  if (context.record != nullptr && bullet != nullptr) {
+    recorder = std::make_unique<SceneRecorder>(*bullet, *context.record);
+    const double duration_s = static_cast<double>(clock.ticks) * clock.control_dt_s();
+    recorder->reserve(static_cast<std::size_t>(duration_s * context.record->rate_hz) + 2);
+    recorder->capture(*bullet, bullet->time_s());
+  }
   EpisodeStats stats;
   const double dt_s = clock.control_dt_s();
   const std::int64_t window_ticks =
@@ -134,6 +143,7 @@ EpisodeStats run_episode(const EpisodeClock& clock, EpisodeWorld& world,
       world.step();
       ++stats.physics_steps;
       if (!world.status().is_ok()) break;
+      if (recorder) recorder->maybe_capture(*bullet, bullet->time_s());
     }
     if (!world.status().is_ok()) {
       stats.status = world.status();
@@ -148,6 +158,9 @@ EpisodeStats run_episode(const EpisodeClock& clock, EpisodeWorld& world,
     }
   }
   if (context.progress) context.progress(1.0);
+  if (recorder && context.recording_json != nullptr) {
+    *context.recording_json = recorder->to_json(*bullet);
+  }
   stats.sim_time_s = static_cast<double>(stats.control_ticks) * dt_s;
   return stats;
 }

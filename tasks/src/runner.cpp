@@ -97,7 +97,13 @@ RunOutcome run_task(const Task& task, std::string_view controller, const ParamSe
     own_assets = std::make_unique<AssetCache>();
     assets = own_assets.get();
   }
-  TaskContext context{streams, outcome.trace, settings.progress, assets};
+  RecordingOptions record;
+  if (const ParamValue* rate = params.find("record.rate_hz")) record.rate_hz = std::get<double>(*rate);
+  if (const ParamValue* contacts = params.find("record.contacts")) {
+    record.contacts = std::get<bool>(*contacts);
+  }
+  TaskContext context{streams, outcome.trace, settings.progress, assets,
+                      settings.record ? &record : nullptr, &outcome.recording_json};
   const auto start = std::chrono::steady_clock::now();
   outcome.result = task.run(params, controller, context);
   const auto stop = std::chrono::steady_clock::now();
@@ -132,6 +138,7 @@ std::string metrics_json(const TaskDescription& task, std::string_view controlle
   // Bullet physics steps only where Bullet ran; an analytic plant reports its own steps.
   timing[result.plant == Plant::kBullet ? "physics_steps" : "plant_steps"] = result.physics_steps;
   timing["trace_rows"] = outcome.trace.rows();
+  timing["trace_every"] = outcome.trace.decimation();
   root["timing"] = std::move(timing);
   root["build"] = build_json();
   return root.dump(2) + "\n";
@@ -144,6 +151,9 @@ void write_run(const std::filesystem::path& dir, const TaskDescription& task,
     outcome.trace.commit();
   } else {
     outcome.trace.write_csv(dir / "trace.csv");
+  }
+  if (!outcome.recording_json.empty()) {
+    write_file_atomically(dir / "recording.json", outcome.recording_json);
   }
   write_file_atomically(dir / "metrics.json",
                         metrics_json(task, controller, seed, params, outcome));

@@ -16,6 +16,12 @@ ParamBinding<WorldConfig> world_binding(const WorldConfig& defaults, bool bullet
   b.real("control.rate_hz", &WorldConfig::control_rate_hz, defaults.control_rate_hz,
          {0.0, 1e6, true, false}, "Hz",
          "control rate; a whole number of physics steps per control tick");
+  if (bullet) {
+    b.real("record.rate_hz", &WorldConfig::record_rate_hz, defaults.record_rate_hz,
+           {0.0, 1e4, true, false}, "Hz", "frames per second of the scene recording (--record)");
+    b.flag("record.contacts", &WorldConfig::record_contacts, defaults.record_contacts,
+           "the scene recording keeps contact points and forces");
+  }
   return b;
 }
 

@@ -100,6 +100,28 @@ struct ContactSummary {
   std::array<Eigen::Vector3d, kMaxPoints> points_W;
 };
 
+/// The shape of a rigid body of a World, as it was added (for recordings and viewers).
+struct BodyGeometry {
+  enum class Type { kBox, kSphere, kMesh, kGround };
+  Type type = Type::kBox;
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();  ///< box edge lengths
+  double radius_m = 0.0;                             ///< sphere
+  std::shared_ptr<const TriangleMesh> mesh;          ///< mesh, in the body frame
+  double ground_height_m = 0.0;                      ///< ground: z of its top face in W
+};
+
+/// One contact point of the last step: where, and the force on body 0 of its pair.
+struct ContactPoint {
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();        ///< on body 1's surface [m]
+  Eigen::Vector3d force_W = Eigen::Vector3d::Zero();    ///< normal + friction on body 0 [N]
+};
+
+/// Something that happened in a World, for recordings: a grasp made or released.
+struct WorldEvent {
+  double time_s = 0.0;
+  std::string text;
+};
+
 /// Parameters of a rectangular cloth patch (a carpet runner) in the plane of its corners.
 struct SoftPatchParams {
   Eigen::Vector3d corner00_W = Eigen::Vector3d(0.0, 0.0, 0.0);  ///< [m]
@@ -142,6 +164,7 @@ class World {
                                 const ContactMaterial& material = {});
   MultiBody& multibody(MultiBodyHandle handle);
   const MultiBody& multibody(MultiBodyHandle handle) const;
+  int num_multibodies() const { return static_cast<int>(multibodies_.size()); }
 
   /// A box with edge lengths `size_m`, body frame B at its centre. `mass_kg` 0 makes it static.
   BodyHandle add_box(std::string name, const Eigen::Vector3d& size_m, double mass_kg,
@@ -201,12 +224,24 @@ class World {
   /// The contacts of the last step between `a` and `b` (see ContactSummary); zero when they do
   /// not touch. Contacts inside one multibody never exist (no self-collision).
   ContactSummary contact_between(BodyRef a, BodyRef b) const;
+  /// Every contact point of the last step that penetrates or carried an impulse, appended to
+  /// `out` (cleared first; it allocates only to grow).
+  void contact_points(std::vector<ContactPoint>& out) const;
+
+  /// The shape `body` was added with.
+  const BodyGeometry& body_geometry(BodyHandle body) const;
+  /// Grasps made and released so far, in order.
+  const std::vector<WorldEvent>& events() const { return events_; }
 
   /// A cloth patch; its nodes stay free unless anchored.
   SoftBodyHandle add_soft_patch(std::string name, const SoftPatchParams& params);
   /// Pins the patch node nearest to p_W to `body` (which must be dynamic), two-way coupled.
   void anchor_soft_node(SoftBodyHandle patch, const Eigen::Vector3d& p_W, BodyHandle body);
   int soft_node_count(SoftBodyHandle patch) const;
+  int num_soft_bodies() const { return static_cast<int>(softs_.size()); }
+  const std::string& soft_body_name(SoftBodyHandle patch) const;
+  /// The patch's triangles as node indices.
+  std::vector<std::array<int, 3>> soft_faces(SoftBodyHandle patch) const;
   Eigen::Vector3d soft_node_position(SoftBodyHandle patch, int node) const;  ///< in W [m]
 
   /// Advances one fixed step. Returns false (and does nothing) once the world diverged.
@@ -241,6 +276,7 @@ class World {
   std::vector<std::unique_ptr<Soft>> softs_;
   Status status_;
   long steps_ = 0;
+  std::vector<WorldEvent> events_;
 };
 
 }  // namespace tandem

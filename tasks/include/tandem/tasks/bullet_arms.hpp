@@ -52,6 +52,7 @@ class BulletArmsWorld final : public EpisodeWorld {
   void command(int arm, const ArmCommand& command) override;
   void step() override;
   Status status() const override { return scene_.world().status(); }
+  const World* bullet_world() const override { return &scene_.world(); }
 
   Scene& scene() { return scene_; }
   const Scene& scene() const { return scene_; }

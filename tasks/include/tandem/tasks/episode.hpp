@@ -16,6 +16,7 @@
 namespace tandem {
 
 struct TaskContext;
+class World;
 
 /// What a run simulated: one of the papers' analytic plants, or a Bullet world.
 enum class Plant { kAnalytic, kBullet };
@@ -110,6 +111,8 @@ class EpisodeWorld {
   virtual void step() = 0;
   /// ok, or diverged:<what> once the state ran away (checked after each step).
   virtual Status status() const = 0;
+  /// The Bullet World behind it, for scene recordings; nullptr for an analytic plant.
+  virtual const World* bullet_world() const { return nullptr; }
 };
 
 /// The task's per-tick work besides control: its trace row, its metrics, its goal.
@@ -152,6 +155,9 @@ struct PeerTopology {
 ///  4. the trace row is begun at the tick's time and hooks.after_tick() records and checks;
 ///  5. the world takes clock.steps_per_tick physics steps, checking divergence after each;
 ///  6. at the end of a window, hooks.end_window().
+/// With context.record set and a Bullet world, a SceneRecorder captures the scene before the
+/// first step and after physics steps at the recording rate; its JSON ends in
+/// *context.recording_json.
 /// Progress goes to context.progress; drops come from the kChannel stream; nothing allocates after
 /// the first tick. A diverged world or a hook's non-ok status ends the episode with that status.
 EpisodeStats run_episode(const EpisodeClock& clock, EpisodeWorld& world,

@@ -25,6 +25,7 @@ const BuildInfo& build_info();
 struct RunOutcome {
   TaskResult result;
   TraceRecorder trace;
+  std::string recording_json;  ///< The scene recording (empty: none was made).
   double wall_time_s = 0.0;
 };
 
@@ -38,6 +39,9 @@ struct RunSettings {
   std::int64_t trace_every = 1;      ///< Keep one trace row in this many control ticks.
   /// The process's asset cache (robots, meshes); nullptr: the run loads into a cache of its own.
   AssetCache* assets = nullptr;
+  /// Record the Bullet scene (`--record`) at the task's `record.rate_hz` (default 50), with
+  /// contacts when `record.contacts`; write_run() writes it as recording.json.
+  bool record = false;
 };
 
 /// Runs `task` once with RandomStreams seeded with `seed`. Checks the controller first. A run

@@ -17,12 +17,17 @@ struct WorldConfig {
   double physics_dt_s = 1e-3;
   int solver_iterations = 10;
   double control_rate_hz = 1000.0;
+  /// `record.rate_hz` and `record.contacts` (Bullet worlds): what `--record` keeps; the runner
+  /// reads them.
+  double record_rate_hz = 50.0;
+  bool record_contacts = false;
 
   /// EpisodeClock::from_rates(physics_dt_s, control_rate_hz).
   EpisodeClock clock() const { return EpisodeClock::from_rates(physics_dt_s, control_rate_hz); }
 };
 
-/// `physics.dt_s`, `control.rate_hz` and, for Bullet worlds, `physics.solver_iterations`.
+/// `physics.dt_s`, `control.rate_hz` and, for Bullet worlds, `physics.solver_iterations`,
+/// `record.rate_hz` and `record.contacts`.
 ParamBinding<WorldConfig> world_binding(const WorldConfig& defaults, bool bullet);
 
 /// One arm's Cartesian impedance, `<prefix>.stiffness_n_per_m` (x, y), `..._z_n_per_m`,

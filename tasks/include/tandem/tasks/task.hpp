@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "tandem/core/status.hpp"
+#include "tandem/engine/scene_recording.hpp"
 #include "tandem/tasks/episode.hpp"
 #include "tandem/tasks/param.hpp"
 #include "tandem/tasks/random_streams.hpp"
@@ -64,6 +65,10 @@ struct TaskContext {
   TraceRecorder& trace;
   ProgressFn progress;
   AssetCache* assets = nullptr;  ///< never nullptr when the runner calls a task
+  /// Record the Bullet scene (run_episode does, for a world with a Bullet World): nullptr for
+  /// no recording. The recording's JSON goes to `recording_json`.
+  const RecordingOptions* record = nullptr;
+  std::string* recording_json = nullptr;
 };
 
 /// One task: builds its plant, its controllers and its metrics from a resolved parameter set.

@@ -1,0 +1,235 @@
+// `tandem report DIR`: one self-contained HTML file (DIR/report.html) for a run or a comparison:
+// the data as JSON and the viewer's JavaScript bundle (report/, built with the binary and linked
+// into it), so that the page opens from disk without a network.
+#include <CLI/CLI.hpp>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "commands.hpp"
+#include "tandem/core/input_error.hpp"
+#include "tandem/engine/atomic_file.hpp"
+
+// The bundle, linked in by report_bundle.cpp.
+extern "C" const char tandem_report_bundle_begin[];
+extern "C" const char tandem_report_bundle_end[];
+
+namespace tandem::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json;
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("report: cannot read " + path.string());
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+Json read_json(const fs::path& path) {
+  try {
+    return Json::parse(read_text(path));
+  } catch (const Json::parse_error& e) {
+    throw InputError("report: " + path.string() + " is not JSON: " + e.what());
+  }
+}
+
+// trace.csv, column-major: `time_s` and every column; nan and inf cells become null.
+Json read_trace(const fs::path& path, std::int64_t every) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return nullptr;
+  std::string line;
+  if (!std::getline(in, line)) throw InputError("report: " + path.string() + " is empty");
+  std::vector<std::string> names;
+  {
+    std::stringstream header(line);
+    std::string name;
+    while (std::getline(header, name, ',')) names.push_back(name);
+  }
+  if (names.empty() || names.front() != "time_s") {
+    throw InputError("report: " + path.string() + ":1: expected a header starting with time_s");
+  }
+  std::vector<Json> columns(names.size(), Json::array());
+  std::size_t rows = 0;
+  for (std::size_t line_no = 2; std::getline(in, line); ++line_no) {
+    if (line.empty()) continue;
+    std::size_t column = 0;
+    std::size_t start = 0;
+    while (start <= line.size()) {
+      const std::size_t end = std::min(line.find(',', start), line.size());
+      if (column >= names.size()) {
+        throw InputError("report: " + path.string() + ":" + std::to_string(line_no) +
+                         ": more cells than the header's " + std::to_string(names.size()));
+      }
+      const std::string_view cell(line.data() + start, end - start);
+      double value = 0.0;
+      const auto [ptr, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), value);
+      if (ec != std::errc() || ptr != cell.data() + cell.size()) {
+        if (cell == "nan" || cell == "inf" || cell == "-inf") {
+          value = std::numeric_limits<double>::quiet_NaN();
+        } else {
+          throw InputError("report: " + path.string() + ":" + std::to_string(line_no) +
+                           ": column '" + names[column] + "' expects a number, got '" +
+                           std::string(cell) + "'");
+        }
+      }
+      columns[column].push_back(std::isfinite(value) ? Json(value) : Json(nullptr));
+      ++column;
+      start = end + 1;
+    }
+    if (column != names.size()) {
+      throw InputError("report: " + path.string() + ":" + std::to_string(line_no) + ": " +
+                       std::to_string(column) + " cells, the header has " +
+                       std::to_string(names.size()));
+    }
+    ++rows;
+  }
+  Json trace = Json::object();
+  trace["columns"] = names;
+  trace["rows"] = rows;
+  trace["every"] = every;
+  trace["data"] = std::move(columns);
+  return trace;
+}
+
+std::int64_t trace_every(const Json& metrics) {
+  const auto timing = metrics.find("timing");
+  if (timing == metrics.end()) return 1;
+  const auto every = timing->find("trace_every");
+  return every != timing->end() && every->is_number_integer() ? every->get<std::int64_t>() : 1;
+}
+
+Json run_data(const fs::path& dir, bool with_trace) {
+  Json run = Json::object();
+  run["metrics"] = read_json(dir / "metrics.json");
+  run["trace"] = with_trace ? read_trace(dir / "trace.csv", trace_every(run["metrics"])) : nullptr;
+  run["recording"] =
+      fs::exists(dir / "recording.json") ? read_json(dir / "recording.json") : Json(nullptr);
+  return run;
+}
+
+std::string html_escape(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    switch (c) {
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+std::string label_of(const Json& metrics) {
+  std::string label = metrics.value("task", std::string("run"));
+  if (metrics.contains("controller")) label += " " + metrics["controller"].get<std::string>();
+  if (metrics.contains("seed")) label += " seed " + std::to_string(metrics["seed"].get<long>());
+  return label;
+}
+
+}  // namespace
+
+std::string report_html(const fs::path& dir) {
+  Json data = Json::object();
+  std::string title;
+  if (fs::exists(dir / "metrics.json")) {
+    data["kind"] = "run";
+    Json run = run_data(dir, true);
+    title = label_of(run["metrics"]);
+    data["title"] = title;
+    data["run"] = std::move(run);
+  } else if (fs::exists(dir / "compare.json")) {
+    data["kind"] = "compare";
+    Json compare = read_json(dir / "compare.json");
+    Json runs = Json::array();
+    for (const Json& entry : compare.value("runs", Json::array())) {
+      const std::string controller = entry.value("controller", std::string());
+      const long seed = entry.value("seed", 0L);
+      const fs::path run_dir = dir / controller / ("seed-" + std::to_string(seed));
+      Json run = Json::object();
+      run["controller"] = controller;
+      run["seed"] = seed;
+      run["metrics"] =
+          fs::exists(run_dir / "metrics.json") ? read_json(run_dir / "metrics.json") : entry;
+      run["trace"] = nullptr;
+      runs.push_back(std::move(run));
+    }
+    title = compare.value("task", std::string("compare")) + " compare";
+    data["title"] = title;
+    data["compare"] = Json{{"compare", std::move(compare)}, {"runs", std::move(runs)}};
+  } else {
+    throw InputError("report: " + dir.string() +
+                     " holds no metrics.json (a `tandem run` folder) or compare.json (a `tandem "
+                     "compare` folder)");
+  }
+  std::string json = data.dump();
+  // No "</script>" inside the data element: every '<' as its JSON escape.
+  std::string safe;
+  safe.reserve(json.size());
+  for (const char c : json) {
+    if (c == '<') {
+      safe += "\\u003c";
+    } else {
+      safe += c;
+    }
+  }
+  const std::string_view bundle(tandem_report_bundle_begin,
+                                static_cast<std::size_t>(tandem_report_bundle_end -
+                                                         tandem_report_bundle_begin));
+  std::string html;
+  html.reserve(safe.size() + bundle.size() + 512);
+  html += "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>tandem report: ";
+  html += html_escape(title);
+  html += "</title></head>\n<body><div id=\"tandem-app\"></div>\n";
+  html += "<script type=\"application/json\" id=\"tandem-data\">";
+  html += safe;
+  html += "</script>\n<script>";
+  html += bundle;
+  html += "</script>\n</body></html>\n";
+  return html;
+}
+
+void add_report_commands(CLI::App& app, int& /*exit_code*/) {
+  auto* report = app.add_subcommand(
+      "report", "Write DIR/report.html: plots, tables and the 3D replay of a run or a comparison");
+  auto dir = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  report->add_option("dir", *dir, "The folder of a `tandem run` or a `tandem compare`")
+      ->required();
+  report->add_option("--out", *out, "The HTML file to write (default DIR/report.html)");
+  report->callback([dir, out]() {
+    const fs::path folder(*dir);
+    if (!fs::is_directory(folder)) {
+      throw InputError("report: " + folder.string() + " is not a folder");
+    }
+    const fs::path target = out->empty() ? folder / "report.html" : fs::path(*out);
+    const std::string html = report_html(folder);
+    write_file_atomically(target, html);
+    std::printf("wrote %s (%.1f MB)\n", target.string().c_str(),
+                static_cast<double>(html.size()) / 1e6);
+  });
+}
+
+}  // namespace tandem::cli
