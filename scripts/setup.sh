@@ -15,6 +15,10 @@ case "$job" in run | test | build) ;; *)
 esac
 
 packages=$(grep -v '^\s*#' scripts/debian-packages.txt | grep -v '^\s*$' | tr '\n' ' ')
+# node and npm from another distribution (they conflict with Debian's npm) are kept as they are.
+if command -v node >/dev/null && command -v npm >/dev/null; then
+  packages=$(tr ' ' '\n' <<<"$packages" | grep -vx -e nodejs -e npm | tr '\n' ' ')
+fi
 missing=$(dpkg-query -W -f='${Package} ${Status}\n' $packages 2>/dev/null |
   awk '$NF != "installed" {print $1}' || true)
 # dpkg-query prints nothing for packages it has never heard of: compare counts too.

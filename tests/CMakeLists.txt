@@ -99,4 +99,22 @@ if(TARGET tandem_tasks)
   tandem_add_test(tasks/cli/cmd_run_test.cpp LIBS tandem::tasks)
   target_compile_definitions(test_tasks_cli_cmd_run PRIVATE TANDEM_BINARY="$<TARGET_FILE:tandem>")
   add_dependencies(test_tasks_cli_cmd_run tandem)
+  tandem_add_test(tasks/cli/cmd_report_test.cpp LIBS tandem::tasks)
+  target_compile_definitions(test_tasks_cli_cmd_report PRIVATE TANDEM_BINARY="$<TARGET_FILE:tandem>")
+  add_dependencies(test_tasks_cli_cmd_report tandem)
+endif()
+
+# report: `tandem report` pages opened in headless Chromium (Debian's chromium, driven by
+# playwright-core from report/node_modules); screenshots in build/test-output/report/<name>/.
+if(TARGET tandem)
+  function(tandem_add_report_test name task object)
+    add_test(NAME report.${name}
+             COMMAND bash ${PROJECT_SOURCE_DIR}/tests/report/run_browser_test.sh
+                     $<TARGET_FILE:tandem> ${CMAKE_BINARY_DIR}/test-output/report/${name}
+                     ${task} ${object} ${ARGN})
+    set_tests_properties(report.${name} PROPERTIES LABELS report TIMEOUT 180)
+  endfunction()
+  tandem_add_report_test(lwr_pair lwr-pair left/lwr_pad --set record.contacts=true)
+  tandem_add_report_test(moving_contact moving-contact none --controller fb+ff
+                         --set duration_s=4 --set goal.force_rms_n=4)
 endif()

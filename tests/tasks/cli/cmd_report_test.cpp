@@ -1,0 +1,79 @@
+// `tandem report` as a user runs it: the page of a run with and without a recording and of a
+// comparison, byte-identical when made twice, and clear errors for folders it cannot read.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "cli_test_support.hpp"
+
+namespace tandem {
+namespace {
+
+namespace fs = std::filesystem;
+using cli_test::Result;
+using cli_test::slurp;
+
+class CmdReportTest : public cli_test::CliTest {};
+
+TEST_F(CmdReportTest, ARunWithItsRecordingGivesOneSelfContainedPage) {
+  ASSERT_EQ(run("run lwr-pair --record --quiet --out r").status, 0);
+  ASSERT_TRUE(fs::exists(dir_ / "r" / "recording.json"));
+  const Result r = run("report r");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string html = slurp(dir_ / "r" / "report.html");
+  EXPECT_EQ(html.rfind("<!doctype html>", 0), 0U);
+  EXPECT_NE(html.find("<title>tandem report: lwr-pair coupled seed 1</title>"), std::string::npos);
+  EXPECT_NE(html.find("\"format\":\"tandem-recording\""), std::string::npos);
+  // Offline: no script or style is fetched from anywhere.
+  EXPECT_EQ(html.find("<script src="), std::string::npos);
+  EXPECT_EQ(html.find("https://"), std::string::npos);
+  // The data element cannot be closed early by the data: one "</script>" per script element.
+  std::size_t closes = 0;
+  for (std::size_t at = html.find("</script>"); at != std::string::npos;
+       at = html.find("</script>", at + 1)) {
+    ++closes;
+  }
+  EXPECT_EQ(closes, 2U);
+  // The same folder gives the same bytes.
+  ASSERT_EQ(run("report r --out again.html").status, 0);
+  EXPECT_EQ(slurp(dir_ / "again.html"), html);
+}
+
+TEST_F(CmdReportTest, APlantRunWithoutRecordingStillGetsItsPlots) {
+  ASSERT_EQ(run("run force-adapt --set periods=2 --quiet --out f").status, 0);
+  ASSERT_FALSE(fs::exists(dir_ / "f" / "recording.json"));
+  const Result r = run("report f");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string html = slurp(dir_ / "f" / "report.html");
+  EXPECT_NE(html.find("\"recording\":null"), std::string::npos);
+  EXPECT_NE(html.find("\"columns\":[\"time_s\",\"tool_x_m\""), std::string::npos);
+}
+
+TEST_F(CmdReportTest, AComparisonGetsOnePage) {
+  ASSERT_EQ(run("compare lwr-pair --controllers coupled,uncoupled --quiet --out c").status, 0);
+  const Result r = run("report c");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string html = slurp(dir_ / "c" / "report.html");
+  EXPECT_NE(html.find("{\"kind\":\"compare\""), std::string::npos);
+  EXPECT_NE(html.find("\"controller\":\"uncoupled\""), std::string::npos);
+}
+
+TEST_F(CmdReportTest, FoldersItCannotReadAreErrorsNamingThem) {
+  fs::create_directories(dir_ / "empty");
+  const Result empty = run("report empty");
+  EXPECT_EQ(empty.status, 2);
+  EXPECT_NE(empty.err.find("report: empty holds no metrics.json"), std::string::npos) << empty.err;
+  EXPECT_FALSE(fs::exists(dir_ / "empty" / "report.html"));
+  const Result missing = run("report nowhere");
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.err.find("nowhere is not a folder"), std::string::npos) << missing.err;
+  fs::create_directories(dir_ / "bad");
+  write("bad/metrics.json", "{ not json");
+  const Result bad = run("report bad");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("bad/metrics.json is not JSON"), std::string::npos) << bad.err;
+}
+
+}  // namespace
+}  // namespace tandem
