@@ -105,16 +105,21 @@ EpisodeStats run_episode(const EpisodeClock& clock, EpisodeWorld& world,
   const std::int64_t window_ticks =
       clock.ticks_per_window > 0 ? clock.ticks_per_window : std::max<std::int64_t>(clock.ticks, 1);
   const std::int64_t progress_every = std::max<std::int64_t>(1, clock.ticks / 100);
+  // Counters instead of integer divisions per tick (three 64-bit divisions cost about as much as
+  // a plant step).
+  int window = 0;
+  std::int64_t tick_in_window = 0;
+  std::int64_t until_progress = 0;
+  const double window_ticks_d = static_cast<double>(window_ticks);
   for (std::int64_t tick = 0; tick < clock.ticks; ++tick) {
     const double t = static_cast<double>(tick) * dt_s;
-    const int window = static_cast<int>(tick / window_ticks);
-    const double phase =
-        static_cast<double>(tick % window_ticks) / static_cast<double>(window_ticks);
+    const double phase = static_cast<double>(tick_in_window) / window_ticks_d;
     for (std::size_t i = 0; i < n; ++i) {
       ArmObservation& o = observations[i];
       o.time_s = t;
       o.tick = tick;
       o.window = window;
+      o.window_tick = tick_in_window;
       o.window_phase = phase;
       world.observe(static_cast<int>(i), o);
     }
@@ -149,12 +154,17 @@ EpisodeStats run_episode(const EpisodeClock& clock, EpisodeWorld& world,
       stats.status = world.status();
       break;
     }
-    if ((tick + 1) % window_ticks == 0) {
+    if (++tick_in_window == window_ticks) {
       hooks.end_window(window);
       stats.windows = window + 1;
+      ++window;
+      tick_in_window = 0;
     }
-    if (context.progress && tick % progress_every == 0) {
-      context.progress(static_cast<double>(tick) / static_cast<double>(clock.ticks));
+    if (until_progress-- == 0) {
+      until_progress = progress_every - 1;
+      if (context.progress) {
+        context.progress(static_cast<double>(tick) / static_cast<double>(clock.ticks));
+      }
     }
   }
   if (context.progress) context.progress(1.0);

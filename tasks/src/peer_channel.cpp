@@ -43,7 +43,7 @@ void PeerChannel::send(const PeerMessage& message, std::mt19937_64& rng) {
       ++dropped_;
     }
   }
-  head_ = (head_ + 1) % ring_.size();
+  if (++head_ == ring_.size()) head_ = 0;  // no division on the tick path
   ++sent_;
 }
 

@@ -127,17 +127,17 @@ double marker_x_m(const CoachingConfig& c) {
 // path (gesture mode, seen by the arm's vision).
 class CoachingPlant final : public EpisodeWorld {
  public:
-  CoachingPlant(const CoachingConfig& c, double start_x_m, double start_z_m, int ticks_per_period)
+  CoachingPlant(const CoachingConfig& c, double start_x_m, double start_z_m)
       : c_(c),
         omega_(2.0 * std::numbers::pi * c.frequency_hz),
-        ticks_per_period_(ticks_per_period),
+        marker_x_m_(marker_x_m(c)),
         x_m_(start_x_m),
         z_m_(start_z_m) {}
 
   Plant plant() const override { return Plant::kAnalytic; }
   int arms() const override { return 1; }
   void observe(int /*arm*/, ArmObservation& o) override {
-    const int period = static_cast<int>(o.tick / ticks_per_period_);
+    const int period = o.window;  // the episode's windows are the wiping periods
     const bool coached = period >= c_.first_period && period < c_.first_period + c_.coach_periods;
     force_n_ = c_.stiffness_n_per_m * std::max(0.0, -z_m_);  // surface at z = 0
     push_n_ = 0.0;
@@ -156,7 +156,7 @@ class CoachingPlant final : public EpisodeWorld {
     o.F_env_W[2] = -force_n_;  // the tool presses down on the surface
     o.coaching = coached;
     o.marker_seen = coached && c_.mode == CoachMode::kGesture;
-    o.p_WMarker_W.x() = marker_x_m(c_);
+    o.p_WMarker_W.x() = marker_x_m_;
   }
   void command(int /*arm*/, const ArmCommand& command) override {
     x_cmd_m_ = command.X_WT.translation().x();
@@ -166,7 +166,7 @@ class CoachingPlant final : public EpisodeWorld {
     x_m_ = x_cmd_m_;
     z_m_ = z_cmd_m_;
   }
-  Status status() const override { return Status::ok(); }
+  const Status& status() const override { return status_; }
 
   double x_m() const { return x_m_; }
   double z_m() const { return z_m_; }
@@ -174,9 +174,10 @@ class CoachingPlant final : public EpisodeWorld {
   double push_n() const { return push_n_; }
 
  private:
+  Status status_;  // always ok: the plant's own checks are the task's hooks
   const CoachingConfig& c_;
   double omega_;
-  int ticks_per_period_;
+  double marker_x_m_;  // fixed: computed once
   double x_m_;
   double z_m_;
   double x_cmd_m_ = 0.0;
@@ -275,7 +276,6 @@ class CoachingHooks final : public EpisodeHooks {
   CoachingHooks(const CoachingConfig& c, int ticks_per_period, TraceRecorder& trace,
                 const CoachingPlant& plant, const CoachingController& arm)
       : c_(c),
-        ticks_per_period_(ticks_per_period),
         trace_(trace),
         plant_(plant),
         arm_(arm),
@@ -306,7 +306,7 @@ class CoachingHooks final : public EpisodeHooks {
     }
     error_.add(error_n);
     push_.add(plant_.push_n());
-    const auto i = static_cast<std::size_t>(o.tick % ticks_per_period_);
+    const auto i = static_cast<std::size_t>(o.window_tick);  // windows are periods
     if (o.window == c_.first_period - 1) reference_x_[i] = x_m;
     if (o.window == c_.periods - 1) last_x_[i] = x_m;
     return Status::ok();
@@ -358,7 +358,6 @@ class CoachingHooks final : public EpisodeHooks {
 
  private:
   const CoachingConfig& c_;
-  std::int64_t ticks_per_period_;
   TraceRecorder& trace_;
   const CoachingPlant& plant_;
   const CoachingController& arm_;
@@ -421,7 +420,7 @@ class CoachingTask final : public Task {
         fit_periodic_dmp(dmp_params, Eigen::MatrixXd::Constant(samples_per_period, 1, depth_m),
                          dt_s, omega),
         dt_s);
-    CoachingPlant plant(c, arm.x_m(), arm.z_m(), samples_per_period);
+    CoachingPlant plant(c, arm.x_m(), arm.z_m());
     CoachingHooks hooks(c, samples_per_period, context.trace, plant, arm);
     ArmController* const arms[] = {&arm};
 

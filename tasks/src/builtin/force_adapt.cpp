@@ -54,13 +54,14 @@ struct ForceAdaptConfig {
   double noise_n = 0.0;
   double goal_force_rms_n = 0.0;
   double goal_contact_lost = 0.0;
+  double slope = 0.0;  // tan(slope_deg), set once after reading
 
   double surface_height_m(double x_m) const {
     switch (surface) {
       case SurfaceShape::kFlat:
         return 0.0;
       case SurfaceShape::kTilted:
-        return std::tan(slope_deg * std::numbers::pi / 180.0) * x_m;
+        return slope * x_m;
       case SurfaceShape::kSine:
         return surface_amplitude_m * std::sin(2.0 * std::numbers::pi * x_m / surface_wavelength_m);
     }
@@ -148,7 +149,7 @@ class WipePlant final : public EpisodeWorld {
     x_m_ = x_cmd_m_;
     y_m_ = y_cmd_m_;
   }
-  Status status() const override { return Status::ok(); }
+  const Status& status() const override { return status_; }
 
   double x_m() const { return x_m_; }
   double y_m() const { return y_m_; }
@@ -156,6 +157,7 @@ class WipePlant final : public EpisodeWorld {
   double force_n() const { return force_n_; }
 
  private:
+  Status status_;  // always ok: the plant's own checks are the task's hooks
   const ForceAdaptConfig& c_;
   double x_m_ = 0.0;
   double y_m_;
@@ -331,7 +333,8 @@ class ForceAdaptTask final : public Task {
 
   TaskResult run(const ParamSet& params, std::string_view controller,
                  TaskContext& context) const override {
-    const ForceAdaptConfig c = binding_.read(params);
+    ForceAdaptConfig c = binding_.read(params);
+    c.slope = std::tan(c.slope_deg * std::numbers::pi / 180.0);
     EpisodeClock clock = c.world.clock();
     const double dt_s = clock.control_dt_s();
     const double period_s = 1.0 / c.frequency_hz;

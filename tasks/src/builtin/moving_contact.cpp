@@ -130,7 +130,7 @@ class MovingContactPlant final : public EpisodeWorld {
     robot_m_ = commanded_m_;  // perfect tracking
     ++steps_;
   }
-  Status status() const override { return Status::ok(); }
+  const Status& status() const override { return status_; }
 
   double time_s() const { return static_cast<double>(steps_) * c_.world.physics_dt_s; }
   double object_m() const { return object_m_; }
@@ -138,6 +138,7 @@ class MovingContactPlant final : public EpisodeWorld {
   double force_n() const { return force_n_; }
 
  private:
+  Status status_;  // always ok: the plant's own checks are the task's hooks
   const MovingContactConfig& c_;
   double omega_;
   double robot_m_;

@@ -51,7 +51,7 @@ class BulletArmsWorld final : public EpisodeWorld {
   void observe(int arm, ArmObservation& observation) override;
   void command(int arm, const ArmCommand& command) override;
   void step() override;
-  Status status() const override { return scene_.world().status(); }
+  const Status& status() const override { return scene_.world().status(); }
   const World* bullet_world() const override { return &scene_.world(); }
 
   Scene& scene() { return scene_; }

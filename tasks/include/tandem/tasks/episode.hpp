@@ -46,6 +46,7 @@ struct ArmObservation {
   double time_s = 0.0;
   std::int64_t tick = 0;
   int window = 0;             ///< Period or epoch index.
+  std::int64_t window_tick = 0;  ///< Ticks since the window began.
   double window_phase = 0.0;  ///< Fraction of the current window elapsed, in [0, 1).
   Eigen::VectorXd q;          ///< The arm's joint positions [rad | m] (empty on a 1-D plant).
   Eigen::VectorXd qdot;       ///< The arm's joint velocities.
@@ -110,7 +111,7 @@ class EpisodeWorld {
   /// One physics step.
   virtual void step() = 0;
   /// ok, or diverged:<what> once the state ran away (checked after each step).
-  virtual Status status() const = 0;
+  virtual const Status& status() const = 0;
   /// The Bullet World behind it, for scene recordings; nullptr for an analytic plant.
   virtual const World* bullet_world() const { return nullptr; }
 };
