@@ -134,8 +134,9 @@ function makeRecording() {
     const squeeze_n = 20 + 6 * Math.sin((2 * Math.PI * t) / 3);
     const weight_n = 0.5 * 2.0 * 9.81;
     contacts.push([
-      [...s.left.tcp.map((x) => round(x)), 0, round(squeeze_n), round(weight_n)],
-      [...s.right.tcp.map((x) => round(x)), 0, round(-squeeze_n), round(weight_n)],
+      // The box's push on each gripper: outwards, and its weight down.
+      [...s.left.tcp.map((x) => round(x)), 0, round(-squeeze_n), round(-weight_n)],
+      [...s.right.tcp.map((x) => round(x)), 0, round(squeeze_n), round(-weight_n)],
       [0.8, 0.6, 0, 0, 0, round(0.3 * 9.81)],
     ]);
     time_s.push(round(t));

@@ -75,12 +75,16 @@ function renderRun(app, data, api, registry) {
   if (recording) {
     const s = section('Replay', 'replay');
     app.append(s);
+    const start = performance.now();
     replay = new Replay(s, recording, (t) => registry.setTime(t));
+    api.timings.replay_ms = performance.now() - start;
   }
   if (run.trace) {
     const s = section('Traces', 'traces');
     app.append(s);
+    const start = performance.now();
     traceSection(s, run.trace, registry);
+    api.timings.traces_ms = performance.now() - start;
   }
   if (Array.isArray(m.cycles) && m.cycles.length) {
     const s = section('Learning curves', 'cycles');
@@ -110,10 +114,12 @@ function runInfo(m) {
   if (extra.length) objects.push(['Other', Object.fromEntries(extra)]);
   for (const [title, obj] of objects) {
     if (!obj || typeof obj !== 'object') continue;
-    cols.append(el('div', {}, el('h3', { text: title }), keyValueTable(Object.entries(obj), { format: formatValue })));
-  }
-  if (m.timing && m.timing.sim_time_s && m.timing.wall_time_s) {
-    cols.append(el('p', { class: 'tr-note', text: `real-time factor ${formatNumber(Number((m.timing.sim_time_s / m.timing.wall_time_s).toPrecision(4)))}` }));
+    const box = el('div', {}, el('h3', { text: title }), keyValueTable(Object.entries(obj), { format: formatValue }));
+    if (obj === m.timing && m.timing.sim_time_s && m.timing.wall_time_s) {
+      const factor = Number((m.timing.sim_time_s / m.timing.wall_time_s).toPrecision(4));
+      box.append(el('p', { class: 'tr-note', text: `real-time factor ${formatNumber(factor)}` }));
+    }
+    cols.append(box);
   }
   s.append(cols);
   return s;
@@ -207,12 +213,16 @@ function main() {
     plotInfo: () => registry.info(),
     metricsTable: () => readMetricsTable(app),
     readyTime_ms: null,
+    timings: {},
   };
   window.tandemReport = api;
   try {
     const source = document.getElementById('tandem-data');
     if (!source) throw new Error('the page has no #tandem-data element');
+    const start = performance.now();
     const data = JSON.parse(source.textContent);
+    api.timings.parse_ms = performance.now() - start;
+    api.timings.script_start_ms = start;
     api.kind = data.kind;
     if (data.kind === 'run') renderRun(app, data, api, registry);
     else if (data.kind === 'compare') renderCompare(app, data, api, registry);

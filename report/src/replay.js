@@ -45,7 +45,7 @@ function shapeMesh(shape, material) {
         new THREE.MeshStandardMaterial({ color: kKindColors.ground, roughness: 1 }));
       quad.receiveShadow = true;
       quad.position.z = -0.001;
-      const grid = new THREE.GridHelper(10, 40, 0x9aa4b1, 0xc3cad3);
+      const grid = new THREE.GridHelper(10, 40, 0x7d8896, 0xa9b2bd);
       grid.rotateX(Math.PI / 2);
       group.add(quad, grid);
       if (shape.pose) setPose(group, shape.pose);
@@ -213,13 +213,13 @@ export class Replay {
       step: 1 / rate / 4, value: t0, 'aria-label': 'replay time',
       oninput: (e) => { this.pause(); this.setTime(Number(e.target.value)); } });
     this.clock = el('span', { class: 'tr-clock' });
-    bar.append(this.playButton, speed, this.scrubber, this.clock);
+    const markers = el('div', { class: 'tr-event-track' });
+    bar.append(this.playButton, speed, el('div', { class: 'tr-scrub' }, this.scrubber, markers), this.clock);
     parent.append(bar);
 
     const events = this.recording.events ?? [];
     const list = el('ul', { class: 'tr-events' });
     const span = t1 - t0 || 1;
-    const markers = el('div', { class: 'tr-event-track' });
     for (const ev of events) {
       const jump = () => { this.pause(); this.setTime(ev.time_s); };
       markers.append(el('button', { type: 'button', class: 'tr-event-mark', title: `${formatNumber(ev.time_s)} s: ${ev.text}`,
@@ -227,7 +227,7 @@ export class Replay {
       list.append(el('li', {}, el('button', { type: 'button', class: 'tr-link', onclick: jump },
         `${ev.time_s.toFixed(3)} s`), ` ${ev.text}`));
     }
-    if (events.length > 0) parent.append(markers, list);
+    if (events.length > 0) parent.append(list);
     const counts = `${this.frameCount} frames at ${rate} Hz, ${(this.recording.objects ?? []).length} objects, `
       + `${(this.recording.soft_bodies ?? []).length} soft bodies`
       + (this.frames.contacts ? '' : '; contacts were not recorded');

@@ -13,8 +13,9 @@ const require = createRequire(new URL('../../report/package.json', import.meta.u
 const { chromium } = require('playwright-core');
 
 // SwiftShader gives WebGL without a GPU; --no-sandbox because CI runs as root.
-export const kChromiumArgs = ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
-  '--ignore-gpu-blocklist'];
+// With Debian's Chromium 156, 'swiftshader-webgl' loads the sample page in about 1.1 s
+// where 'swiftshader' takes about 2.5 s (same ANGLE/SwiftShader renderer string).
+const kChromiumArgs = ['--no-sandbox', '--use-angle=swiftshader-webgl', '--enable-unsafe-swiftshader'];
 const kRelTol = 1e-9;  // tables show 10 significant digits: relative error <= 5e-11 after rounding.
 const kMaxPlotRows = 20000;
 
@@ -161,6 +162,9 @@ async function main() {
 
     // 6. Load time and a screenshot.
     console.log(`load time (navigation start to ready): ${loadTime_ms.toFixed(0)} ms`);
+    const timings = await page.evaluate(() => window.tandemReport.timings ?? {});
+    const parts = Object.entries(timings).map(([k2, v]) => `${k2} ${v.toFixed(0)}`);
+    if (parts.length) console.log(`  of which (ms): ${parts.join(', ')}`);
     await page.evaluate(() => window.tandemReport.setTime(0));
     const png = resolve(outDir, 'report.png');
     await page.screenshot({ path: png, fullPage: true });
