@@ -100,7 +100,7 @@ function makeRecording() {
     ...s0.left.objects,
     ...s0.right.objects,
     { name: 'box', kind: 'body',
-      shapes: [{ type: 'box', size: [0.3, 0.4, 0.2], pose: pose([0, 0, 0], identity) }] },
+      shapes: [{ type: 'box', size: [0.3, 0.08, 0.2], pose: pose([0, 0, 0], identity) }] },
     { name: 'wedge', kind: 'body',
       shapes: [{ type: 'mesh',
                  vertices: [0, 0, 0, 0.2, 0, 0, 0, 0.15, 0, 0, 0, 0.1, 0.2, 0, 0.1, 0, 0.15, 0.1],

@@ -43,7 +43,8 @@ function nav(links) {
 function readMetricsTable(root) {
   const out = {};
   for (const td of root.querySelectorAll('table.tr-metrics td[data-name]')) {
-    out[td.getAttribute('data-name')] = parseNumber(td.textContent);
+    // A compare cell reads 'mean ± half-width': its first text node is the mean.
+    out[td.getAttribute('data-name')] = parseNumber(td.firstChild ? td.firstChild.textContent : '');
   }
   return out;
 }
@@ -141,8 +142,8 @@ function renderCompare(app, data, api, registry) {
   const names = [];
   for (const r of listed) for (const k of Object.keys(r.metrics ?? {})) if (!names.includes(k)) names.push(k);
   const anyMulti = controllers.some((c) => listed.filter((r) => r.controller === c).length > 1);
-  const table = el('table', { class: 'tr-table tr-compare' },
-    el('thead', {}, el('tr', {}, el('th', { text: 'metric' }), controllers.map((c) => el('th', { text: c })))));
+  const table = el('table', { class: 'tr-table tr-metrics tr-compare' },
+    el('thead', {}, el('tr', {}, el('th', { text: 'metric' }), controllers.map((c) => el('th', { class: 'num', text: c })))));
   const body = el('tbody');
   for (const name of names) {
     const row = el('tr', {}, el('th', { scope: 'row', text: name }));
@@ -165,7 +166,12 @@ function renderCompare(app, data, api, registry) {
     el('thead', {}, el('tr', {}, ['controller', 'seed', 'status'].map((h) => el('th', { text: h })))),
     el('tbody', {}, listed.map((r) => el('tr', {}, el('td', { text: r.controller }),
       el('td', { class: 'num', text: formatValue(r.seed) }), el('td', {}, statusBadge(r.status))))));
-  app.append(section('Runs', 'status', statusTable));
+  const runsSection = section('Runs', 'status', statusTable);
+  if (summary.summary !== undefined) {
+    runsSection.append(el('details', { class: 'tr-details' }, el('summary', { text: 'Summary as written by tandem compare' }),
+      el('pre', { text: JSON.stringify(summary.summary, null, 2) })));
+  }
+  app.append(runsSection);
 
   const curves = [];
   for (const c of controllers) {

@@ -5,6 +5,13 @@ import { formatNumber, unitOf } from './format.js';
 
 export const kMaxPlotRows = 20000;
 
+/** 2 -> '2nd', 3 -> '3rd', 11 -> '11th'. */
+export function ordinal(k) {
+  const tens = k % 100;
+  const suffix = tens >= 11 && tens <= 13 ? 'th' : ({ 1: 'st', 2: 'nd', 3: 'rd' }[k % 10] ?? 'th');
+  return `${k}${suffix}`;
+}
+
 const kPalette = ['#1f77b4', '#d62728', '#2ca02c', '#ff7f0e', '#9467bd', '#8c564b',
   '#e377c2', '#17becf', '#7f7f7f', '#bcbd22'];
 
@@ -167,7 +174,7 @@ export function traceSection(parent, trace, registry, prefix = '') {
     const uplot = makePlot(wrap, { title, xLabel: hasTime ? 'time [s]' : 'row', yLabel, series, data });
     const every = trace.every && trace.every > 1 ? trace.every : 1;
     const notes = [];
-    if (k > 1) notes.push(`every ${k}-th of ${rows} rows`);
+    if (k > 1) notes.push(`every ${ordinal(k)} of ${rows} rows`);
     else notes.push(`${rows} rows`);
     if (every > 1) notes.push(`the run traced every ${every}-th control tick`);
     wrap.append(el('p', { class: 'tr-plot-note', text: notes.join('; ') }));

@@ -124,6 +124,8 @@ export class Replay {
     sun.position.set(2.5, -3, 5);
     sun.castShadow = true;
     sun.shadow.mapSize.set(1024, 1024);
+    sun.shadow.bias = -0.0005;
+    sun.shadow.normalBias = 0.01;
     Object.assign(sun.shadow.camera, { left: -3, right: 3, top: 3, bottom: -3, near: 0.1, far: 20 });
     scene.add(sun);
     this.sun = sun;
@@ -195,6 +197,7 @@ export class Replay {
     this.camera.far = distance * 100;
     this.camera.updateProjectionMatrix();
     this.camera.lookAt(centre);
+    this.scene.fog = new THREE.Fog(kClearColor, distance * 2.5, distance * 7);
     this.sun.target.position.copy(centre);
     this.sun.position.copy(centre).add(new THREE.Vector3(2.5, -3, 5));
     this.scene.add(this.sun.target);
@@ -253,6 +256,11 @@ export class Replay {
     const contacts = this.frames.contacts?.[f] ?? [];
     while (this.arrows.length < contacts.length) {
       const arrow = new THREE.ArrowHelper(new THREE.Vector3(0, 0, 1), new THREE.Vector3(), 0.1, 0xd62728);
+      // Drawn over the bodies, since contact points lie on (or just inside) their surfaces.
+      for (const part of [arrow.line, arrow.cone]) {
+        part.material.depthTest = false;
+        part.renderOrder = 10;
+      }
       this.arrows.push(arrow);
       this.arrowGroup.add(arrow);
     }

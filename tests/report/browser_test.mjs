@@ -141,7 +141,7 @@ async function main() {
     if (n > 0) check('the page has trace plots', tracePlots.length > 0, `${tracePlots.length} trace plots`);
     for (const p of tracePlots) {
       check(`plot '${p.title}' draws ${expected} points`, p.points === expected,
-        `${p.points} points${k > 1 ? ` (every ${k}-th of ${n} rows)` : ''}`);
+        `${p.points} points${k > 1 ? ` (${n} rows decimated by k = ceil(N / ${kMaxPlotRows}) = ${k})` : ''}`);
     }
 
     // 5. The metrics table, read back from the page, equals metrics.json.
