@@ -35,10 +35,13 @@ const result = await build({
 });
 
 const code = result.outputFiles[0].text;
-if (code.includes('</script')) {
-  // The bundle is inlined into a <script> element; this sequence would end it early.
-  console.error('build.mjs: the bundle contains "</script", which cannot be inlined');
-  process.exit(1);
+// The bundle is inlined into a <script> element: '</script' would end it early and
+// '<!--' can switch the HTML parser into its escaped script states.
+for (const bad of ['</script', '<!--']) {
+  if (code.toLowerCase().includes(bad)) {
+    console.error(`build.mjs: the bundle contains '${bad}', which cannot be inlined in a <script> element`);
+    process.exit(1);
+  }
 }
 mkdirSync(dirname(outFile), { recursive: true });
 writeFileSync(outFile, code);
