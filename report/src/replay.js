@@ -344,7 +344,11 @@ export class Replay {
 
   objectPosition(name) {
     const object = this.byName.get(name);
-    if (!object) throw new Error(`the recording has no object '${name}'`);
+    if (!object) {
+      const names = [...this.byName.keys()];
+      throw new Error(`the recording has no object '${name}'; it has ${names.slice(0, 12).join(', ')}`
+        + (names.length > 12 ? `, ... (${names.length})` : ''));
+    }
     this.scene.updateMatrixWorld(true);
     if (object.isMesh && this.softBodies.some((s) => s.mesh === object)) {
       // A soft body: the centre of its nodes' bounding box.

@@ -119,7 +119,7 @@ async function main() {
         api.setTime(times ? times[times.length - 1] : Number.MAX_VALUE);
         const b = api.objectPosition(name);
         return { a, b, d: Math.hypot(b[0] - a[0], b[1] - a[1], b[2] - a[2]) };
-      }, opts.object).catch((err) => ({ error: err.message }));
+      }, opts.object).catch((err) => ({ error: err.message.split('\n')[0].replace(/^page\.evaluate: /, '') }));
       if (moved.error) check(`'${opts.object}' moves over the recording`, false, moved.error);
       else {
         check(`'${opts.object}' moves over the recording`, moved.d > 1e-3,
@@ -158,6 +158,8 @@ async function main() {
         extra.length ? `extra ${extra.join(', ')}` : '', wrong.join('; ')].filter((s) => s).join('; '));
 
     // 1. No console errors or page errors, over everything above.
+    const pageSeen = await page.evaluate(() => window.tandemReport.consoleErrors ?? []);
+    for (const e of pageSeen) if (!errors.some((x) => x.includes(e))) errors.push(`tandemReport: ${e}`);
     check('no console or page errors', errors.length === 0, errors.join(' | '));
 
     // 6. Load time and a screenshot.
