@@ -21,12 +21,13 @@ export function section(title, id, ...children) {
 }
 
 /** A two-column table of name -> value; each value cell carries data-name. */
-export function keyValueTable(entries, { className = '', format = String } = {}) {
+export function keyValueTable(entries, { className = '', format = String, unit = null } = {}) {
   const body = el('tbody');
   for (const [name, value] of entries) {
     body.append(el('tr', {},
       el('th', { scope: 'row', text: name }),
-      el('td', { class: 'num', 'data-name': name, text: format(value) })));
+      el('td', { class: 'num', 'data-name': name, text: format(value) }),
+      unit ? el('td', { class: 'unit', text: unit(name) }) : null));
   }
   return el('table', { class: `tr-table ${className}` }, body);
 }

@@ -2,7 +2,7 @@
 import uplotCss from 'uplot/dist/uPlot.min.css';
 import appCss from './style.css';
 import { el, section, keyValueTable } from './dom.js';
-import { formatNumber, formatValue, parseNumber, statusClass } from './format.js';
+import { formatNumber, formatValue, parseNumber, statusClass, unitOf } from './format.js';
 import { PlotRegistry, learningCurves, traceSection } from './plots.js';
 import { meanInterval } from './stats.js';
 import { Replay, kClearColor } from './replay.js';
@@ -66,7 +66,7 @@ function renderRun(app, data, api, registry) {
   const params = Object.entries(m.params ?? {});
   app.append(el('div', { class: 'tr-columns' },
     section('Metrics', 'metrics', metrics.length
-      ? keyValueTable(metrics, { className: 'tr-metrics', format: formatNumber })
+      ? keyValueTable(metrics, { className: 'tr-metrics', format: formatNumber, unit: (name) => unitOf(name).unit })
       : el('p', { class: 'tr-note', text: 'The run wrote no metrics.' })),
     section('Parameters', 'params', params.length
       ? keyValueTable(params, { className: 'tr-params', format: formatValue })

@@ -166,9 +166,9 @@ export function traceSection(parent, trace, registry, prefix = '') {
       return { label: unit ? `${label} [${unit}]` : label, color: colorOf.get(base),
         dashed: isDashed(c.name) };
     });
-    const units = new Set(g.columns.map((c) => unitOf(c.name).unit).filter((u) => u));
+    const units = new Set(g.columns.map((c) => unitOf(c.name).unit));
     const yLabel = g.unit ? `${g.title.toLowerCase()} [${g.unit}]`
-      : units.size === 1 ? `[${[...units][0]}]` : 'value';
+      : units.size === 1 && !units.has('') ? `[${[...units][0]}]` : 'value';
     const title = `${prefix}${g.title}`;
     const data = [x, ...g.columns.map((c) => pick(trace.data[c.index]))];
     const uplot = makePlot(wrap, { title, xLabel: hasTime ? 'time [s]' : 'row', yLabel, series, data });
