@@ -81,7 +81,9 @@ function renderRun(app, data, api, registry) {
     api.timings.replay_ms = performance.now() - start;
   }
   if (run.trace) {
-    const s = section('Traces', 'traces');
+    const s = section('Traces', 'traces', el('p', { class: 'tr-note', text: recording
+      ? 'Click a plot to move the replay to that time; drag to zoom, double-click to zoom out.'
+      : 'Drag to zoom, double-click to zoom out.' }));
     app.append(s);
     const start = performance.now();
     traceSection(s, run.trace, registry);
@@ -94,6 +96,7 @@ function renderRun(app, data, api, registry) {
   }
   app.append(runInfo(m));
 
+  registry.onSeek = (t) => api.setTime(t);
   api.recordingFrames = replay ? replay.frameCount : 0;
   api.setTime = (t) => {
     if (replay) replay.setTime(t);

@@ -24,6 +24,7 @@ export class PlotRegistry {
   constructor() {
     this.plots = [];
     this.time_s = null;
+    this.onSeek = null;
     window.addEventListener('resize', () => this.resize());
   }
 
@@ -31,7 +32,17 @@ export class PlotRegistry {
     this.plots.push(entry);
     if (entry.kind === 'trace') {
       const line = el('div', { class: 'tr-time-cursor' });
-      entry.uplot.over.append(line);
+      const u = entry.uplot;
+      u.over.append(line);
+      // A click (not a drag-to-zoom) on a trace plot moves the shared time there.
+      let downX = null;
+      u.over.addEventListener('mousedown', (e) => { downX = e.clientX; });
+      u.over.addEventListener('mouseup', (e) => {
+        if (downX !== null && Math.abs(e.clientX - downX) < 3 && this.onSeek && u.cursor.left >= 0) {
+          this.onSeek(u.posToVal(u.cursor.left, 'x'));
+        }
+        downX = null;
+      });
       entry.cursorLine = line;
       this.placeCursor(entry);
     }
@@ -143,8 +154,8 @@ export function decimate(trace) {
 }
 
 /**
- * Builds the trace plots of one run into parent. Returns the plot entries; prefix goes in
- * front of each title (to tell runs apart on a compare page).
+ * Builds the trace plots of one run into parent and registers them; prefix goes in front
+ * of each title (to tell runs apart on a compare page).
  */
 export function traceSection(parent, trace, registry, prefix = '') {
   const columns = trace.columns ?? [];
