@@ -2,7 +2,7 @@
 import uplotCss from 'uplot/dist/uPlot.min.css';
 import appCss from './style.css';
 import { el, section, keyValueTable } from './dom.js';
-import { formatNumber, formatValue, parseNumber, statusClass } from './format.js';
+import { formatNumber, formatValue, parseNumber, statusClass, unitOf } from './format.js';
 import { PlotRegistry, learningCurves, traceSection } from './plots.js';
 import { meanInterval } from './stats.js';
 import { Replay, kClearColor } from './replay.js';
@@ -43,7 +43,8 @@ function nav(links) {
 function readMetricsTable(root) {
   const out = {};
   for (const td of root.querySelectorAll('table.tr-metrics td[data-name]')) {
-    out[td.getAttribute('data-name')] = parseNumber(td.textContent);
+    // A compare cell reads 'mean ± half-width': its first text node is the mean.
+    out[td.getAttribute('data-name')] = parseNumber(td.firstChild ? td.firstChild.textContent : '');
   }
   return out;
 }
@@ -65,7 +66,7 @@ function renderRun(app, data, api, registry) {
   const params = Object.entries(m.params ?? {});
   app.append(el('div', { class: 'tr-columns' },
     section('Metrics', 'metrics', metrics.length
-      ? keyValueTable(metrics, { className: 'tr-metrics', format: formatNumber })
+      ? keyValueTable(metrics, { className: 'tr-metrics', format: formatNumber, unit: (name) => unitOf(name).unit })
       : el('p', { class: 'tr-note', text: 'The run wrote no metrics.' })),
     section('Parameters', 'params', params.length
       ? keyValueTable(params, { className: 'tr-params', format: formatValue })
@@ -75,12 +76,18 @@ function renderRun(app, data, api, registry) {
   if (recording) {
     const s = section('Replay', 'replay');
     app.append(s);
+    const start = performance.now();
     replay = new Replay(s, recording, (t) => registry.setTime(t));
+    api.timings.replay_ms = performance.now() - start;
   }
   if (run.trace) {
-    const s = section('Traces', 'traces');
+    const s = section('Traces', 'traces', el('p', { class: 'tr-note', text: recording
+      ? 'Click a plot to move the replay to that time; drag to zoom, double-click to zoom out.'
+      : 'Drag to zoom, double-click to zoom out.' }));
     app.append(s);
+    const start = performance.now();
     traceSection(s, run.trace, registry);
+    api.timings.traces_ms = performance.now() - start;
   }
   if (Array.isArray(m.cycles) && m.cycles.length) {
     const s = section('Learning curves', 'cycles');
@@ -89,6 +96,7 @@ function renderRun(app, data, api, registry) {
   }
   app.append(runInfo(m));
 
+  registry.onSeek = (t) => api.setTime(t);
   api.recordingFrames = replay ? replay.frameCount : 0;
   api.setTime = (t) => {
     if (replay) replay.setTime(t);
@@ -110,10 +118,12 @@ function runInfo(m) {
   if (extra.length) objects.push(['Other', Object.fromEntries(extra)]);
   for (const [title, obj] of objects) {
     if (!obj || typeof obj !== 'object') continue;
-    cols.append(el('div', {}, el('h3', { text: title }), keyValueTable(Object.entries(obj), { format: formatValue })));
-  }
-  if (m.timing && m.timing.sim_time_s && m.timing.wall_time_s) {
-    cols.append(el('p', { class: 'tr-note', text: `real-time factor ${formatNumber(Number((m.timing.sim_time_s / m.timing.wall_time_s).toPrecision(4)))}` }));
+    const box = el('div', {}, el('h3', { text: title }), keyValueTable(Object.entries(obj), { format: formatValue }));
+    if (obj === m.timing && m.timing.sim_time_s && m.timing.wall_time_s) {
+      const factor = Number((m.timing.sim_time_s / m.timing.wall_time_s).toPrecision(4));
+      box.append(el('p', { class: 'tr-note', text: `real-time factor ${formatNumber(factor)}` }));
+    }
+    cols.append(box);
   }
   s.append(cols);
   return s;
@@ -135,8 +145,8 @@ function renderCompare(app, data, api, registry) {
   const names = [];
   for (const r of listed) for (const k of Object.keys(r.metrics ?? {})) if (!names.includes(k)) names.push(k);
   const anyMulti = controllers.some((c) => listed.filter((r) => r.controller === c).length > 1);
-  const table = el('table', { class: 'tr-table tr-compare' },
-    el('thead', {}, el('tr', {}, el('th', { text: 'metric' }), controllers.map((c) => el('th', { text: c })))));
+  const table = el('table', { class: 'tr-table tr-metrics tr-compare' },
+    el('thead', {}, el('tr', {}, el('th', { text: 'metric' }), controllers.map((c) => el('th', { class: 'num', text: c })))));
   const body = el('tbody');
   for (const name of names) {
     const row = el('tr', {}, el('th', { scope: 'row', text: name }));
@@ -159,7 +169,12 @@ function renderCompare(app, data, api, registry) {
     el('thead', {}, el('tr', {}, ['controller', 'seed', 'status'].map((h) => el('th', { text: h })))),
     el('tbody', {}, listed.map((r) => el('tr', {}, el('td', { text: r.controller }),
       el('td', { class: 'num', text: formatValue(r.seed) }), el('td', {}, statusBadge(r.status))))));
-  app.append(section('Runs', 'status', statusTable));
+  const runsSection = section('Runs', 'status', statusTable);
+  if (summary.summary !== undefined) {
+    runsSection.append(el('details', { class: 'tr-details' }, el('summary', { text: 'Summary as written by tandem compare' }),
+      el('pre', { text: JSON.stringify(summary.summary, null, 2) })));
+  }
+  app.append(runsSection);
 
   const curves = [];
   for (const c of controllers) {
@@ -207,12 +222,16 @@ function main() {
     plotInfo: () => registry.info(),
     metricsTable: () => readMetricsTable(app),
     readyTime_ms: null,
+    timings: {},
   };
   window.tandemReport = api;
   try {
     const source = document.getElementById('tandem-data');
     if (!source) throw new Error('the page has no #tandem-data element');
+    const start = performance.now();
     const data = JSON.parse(source.textContent);
+    api.timings.parse_ms = performance.now() - start;
+    api.timings.script_start_ms = start;
     api.kind = data.kind;
     if (data.kind === 'run') renderRun(app, data, api, registry);
     else if (data.kind === 'compare') renderCompare(app, data, api, registry);

@@ -5,6 +5,13 @@ import { formatNumber, unitOf } from './format.js';
 
 export const kMaxPlotRows = 20000;
 
+/** 2 -> '2nd', 3 -> '3rd', 11 -> '11th'. */
+export function ordinal(k) {
+  const tens = k % 100;
+  const suffix = tens >= 11 && tens <= 13 ? 'th' : ({ 1: 'st', 2: 'nd', 3: 'rd' }[k % 10] ?? 'th');
+  return `${k}${suffix}`;
+}
+
 const kPalette = ['#1f77b4', '#d62728', '#2ca02c', '#ff7f0e', '#9467bd', '#8c564b',
   '#e377c2', '#17becf', '#7f7f7f', '#bcbd22'];
 
@@ -17,6 +24,7 @@ export class PlotRegistry {
   constructor() {
     this.plots = [];
     this.time_s = null;
+    this.onSeek = null;
     window.addEventListener('resize', () => this.resize());
   }
 
@@ -24,7 +32,17 @@ export class PlotRegistry {
     this.plots.push(entry);
     if (entry.kind === 'trace') {
       const line = el('div', { class: 'tr-time-cursor' });
-      entry.uplot.over.append(line);
+      const u = entry.uplot;
+      u.over.append(line);
+      // A click (not a drag-to-zoom) on a trace plot moves the shared time there.
+      let downX = null;
+      u.over.addEventListener('mousedown', (e) => { downX = e.clientX; });
+      u.over.addEventListener('mouseup', (e) => {
+        if (downX !== null && Math.abs(e.clientX - downX) < 3 && this.onSeek && u.cursor.left >= 0) {
+          this.onSeek(u.posToVal(u.cursor.left, 'x'));
+        }
+        downX = null;
+      });
       entry.cursorLine = line;
       this.placeCursor(entry);
     }
@@ -136,8 +154,8 @@ export function decimate(trace) {
 }
 
 /**
- * Builds the trace plots of one run into parent. Returns the plot entries; prefix goes in
- * front of each title (to tell runs apart on a compare page).
+ * Builds the trace plots of one run into parent and registers them; prefix goes in front
+ * of each title (to tell runs apart on a compare page).
  */
 export function traceSection(parent, trace, registry, prefix = '') {
   const columns = trace.columns ?? [];
@@ -159,15 +177,15 @@ export function traceSection(parent, trace, registry, prefix = '') {
       return { label: unit ? `${label} [${unit}]` : label, color: colorOf.get(base),
         dashed: isDashed(c.name) };
     });
-    const units = new Set(g.columns.map((c) => unitOf(c.name).unit).filter((u) => u));
+    const units = new Set(g.columns.map((c) => unitOf(c.name).unit));
     const yLabel = g.unit ? `${g.title.toLowerCase()} [${g.unit}]`
-      : units.size === 1 ? `[${[...units][0]}]` : 'value';
+      : units.size === 1 && !units.has('') ? `[${[...units][0]}]` : 'value';
     const title = `${prefix}${g.title}`;
     const data = [x, ...g.columns.map((c) => pick(trace.data[c.index]))];
     const uplot = makePlot(wrap, { title, xLabel: hasTime ? 'time [s]' : 'row', yLabel, series, data });
     const every = trace.every && trace.every > 1 ? trace.every : 1;
     const notes = [];
-    if (k > 1) notes.push(`every ${k}-th of ${rows} rows`);
+    if (k > 1) notes.push(`every ${ordinal(k)} of ${rows} rows`);
     else notes.push(`${rows} rows`);
     if (every > 1) notes.push(`the run traced every ${every}-th control tick`);
     wrap.append(el('p', { class: 'tr-plot-note', text: notes.join('; ') }));

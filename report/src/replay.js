@@ -45,7 +45,7 @@ function shapeMesh(shape, material) {
         new THREE.MeshStandardMaterial({ color: kKindColors.ground, roughness: 1 }));
       quad.receiveShadow = true;
       quad.position.z = -0.001;
-      const grid = new THREE.GridHelper(10, 40, 0x9aa4b1, 0xc3cad3);
+      const grid = new THREE.GridHelper(10, 40, 0x7d8896, 0xa9b2bd);
       grid.rotateX(Math.PI / 2);
       group.add(quad, grid);
       if (shape.pose) setPose(group, shape.pose);
@@ -124,6 +124,8 @@ export class Replay {
     sun.position.set(2.5, -3, 5);
     sun.castShadow = true;
     sun.shadow.mapSize.set(1024, 1024);
+    sun.shadow.bias = -0.0005;
+    sun.shadow.normalBias = 0.01;
     Object.assign(sun.shadow.camera, { left: -3, right: 3, top: 3, bottom: -3, near: 0.1, far: 20 });
     scene.add(sun);
     this.sun = sun;
@@ -195,6 +197,7 @@ export class Replay {
     this.camera.far = distance * 100;
     this.camera.updateProjectionMatrix();
     this.camera.lookAt(centre);
+    this.scene.fog = new THREE.Fog(kClearColor, distance * 2.5, distance * 7);
     this.sun.target.position.copy(centre);
     this.sun.position.copy(centre).add(new THREE.Vector3(2.5, -3, 5));
     this.scene.add(this.sun.target);
@@ -213,13 +216,13 @@ export class Replay {
       step: 1 / rate / 4, value: t0, 'aria-label': 'replay time',
       oninput: (e) => { this.pause(); this.setTime(Number(e.target.value)); } });
     this.clock = el('span', { class: 'tr-clock' });
-    bar.append(this.playButton, speed, this.scrubber, this.clock);
+    const markers = el('div', { class: 'tr-event-track' });
+    bar.append(this.playButton, speed, el('div', { class: 'tr-scrub' }, this.scrubber, markers), this.clock);
     parent.append(bar);
 
     const events = this.recording.events ?? [];
     const list = el('ul', { class: 'tr-events' });
     const span = t1 - t0 || 1;
-    const markers = el('div', { class: 'tr-event-track' });
     for (const ev of events) {
       const jump = () => { this.pause(); this.setTime(ev.time_s); };
       markers.append(el('button', { type: 'button', class: 'tr-event-mark', title: `${formatNumber(ev.time_s)} s: ${ev.text}`,
@@ -227,7 +230,7 @@ export class Replay {
       list.append(el('li', {}, el('button', { type: 'button', class: 'tr-link', onclick: jump },
         `${ev.time_s.toFixed(3)} s`), ` ${ev.text}`));
     }
-    if (events.length > 0) parent.append(markers, list);
+    if (events.length > 0) parent.append(list);
     const counts = `${this.frameCount} frames at ${rate} Hz, ${(this.recording.objects ?? []).length} objects, `
       + `${(this.recording.soft_bodies ?? []).length} soft bodies`
       + (this.frames.contacts ? '' : '; contacts were not recorded');
@@ -253,6 +256,11 @@ export class Replay {
     const contacts = this.frames.contacts?.[f] ?? [];
     while (this.arrows.length < contacts.length) {
       const arrow = new THREE.ArrowHelper(new THREE.Vector3(0, 0, 1), new THREE.Vector3(), 0.1, 0xd62728);
+      // Drawn over the bodies, since contact points lie on (or just inside) their surfaces.
+      for (const part of [arrow.line, arrow.cone]) {
+        part.material.depthTest = false;
+        part.renderOrder = 10;
+      }
       this.arrows.push(arrow);
       this.arrowGroup.add(arrow);
     }
@@ -336,7 +344,11 @@ export class Replay {
 
   objectPosition(name) {
     const object = this.byName.get(name);
-    if (!object) throw new Error(`the recording has no object '${name}'`);
+    if (!object) {
+      const names = [...this.byName.keys()];
+      throw new Error(`the recording has no object '${name}'; it has ${names.slice(0, 12).join(', ')}`
+        + (names.length > 12 ? `, ... (${names.length})` : ''));
+    }
     this.scene.updateMatrixWorld(true);
     if (object.isMesh && this.softBodies.some((s) => s.mesh === object)) {
       // A soft body: the centre of its nodes' bounding box.

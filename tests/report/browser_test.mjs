@@ -13,8 +13,9 @@ const require = createRequire(new URL('../../report/package.json', import.meta.u
 const { chromium } = require('playwright-core');
 
 // SwiftShader gives WebGL without a GPU; --no-sandbox because CI runs as root.
-export const kChromiumArgs = ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
-  '--ignore-gpu-blocklist'];
+// With Debian's Chromium 156, 'swiftshader-webgl' loads the sample page in about 1.1 s
+// where 'swiftshader' takes about 2.5 s (same ANGLE/SwiftShader renderer string).
+const kChromiumArgs = ['--no-sandbox', '--use-angle=swiftshader-webgl', '--enable-unsafe-swiftshader'];
 const kRelTol = 1e-9;  // tables show 10 significant digits: relative error <= 5e-11 after rounding.
 const kMaxPlotRows = 20000;
 
@@ -118,7 +119,7 @@ async function main() {
         api.setTime(times ? times[times.length - 1] : Number.MAX_VALUE);
         const b = api.objectPosition(name);
         return { a, b, d: Math.hypot(b[0] - a[0], b[1] - a[1], b[2] - a[2]) };
-      }, opts.object).catch((err) => ({ error: err.message }));
+      }, opts.object).catch((err) => ({ error: err.message.split('\n')[0].replace(/^page\.evaluate: /, '') }));
       if (moved.error) check(`'${opts.object}' moves over the recording`, false, moved.error);
       else {
         check(`'${opts.object}' moves over the recording`, moved.d > 1e-3,
@@ -140,7 +141,7 @@ async function main() {
     if (n > 0) check('the page has trace plots', tracePlots.length > 0, `${tracePlots.length} trace plots`);
     for (const p of tracePlots) {
       check(`plot '${p.title}' draws ${expected} points`, p.points === expected,
-        `${p.points} points${k > 1 ? ` (every ${k}-th of ${n} rows)` : ''}`);
+        `${p.points} points${k > 1 ? ` (${n} rows decimated by k = ceil(N / ${kMaxPlotRows}) = ${k})` : ''}`);
     }
 
     // 5. The metrics table, read back from the page, equals metrics.json.
@@ -157,10 +158,15 @@ async function main() {
         extra.length ? `extra ${extra.join(', ')}` : '', wrong.join('; ')].filter((s) => s).join('; '));
 
     // 1. No console errors or page errors, over everything above.
+    const pageSeen = await page.evaluate(() => window.tandemReport.consoleErrors ?? []);
+    for (const e of pageSeen) if (!errors.some((x) => x.includes(e))) errors.push(`tandemReport: ${e}`);
     check('no console or page errors', errors.length === 0, errors.join(' | '));
 
     // 6. Load time and a screenshot.
     console.log(`load time (navigation start to ready): ${loadTime_ms.toFixed(0)} ms`);
+    const timings = await page.evaluate(() => window.tandemReport.timings ?? {});
+    const parts = Object.entries(timings).map(([k2, v]) => `${k2} ${v.toFixed(0)}`);
+    if (parts.length) console.log(`  of which (ms): ${parts.join(', ')}`);
     await page.evaluate(() => window.tandemReport.setTime(0));
     const png = resolve(outDir, 'report.png');
     await page.screenshot({ path: png, fullPage: true });
