@@ -15,7 +15,9 @@ const { chromium } = require('playwright-core');
 // SwiftShader gives WebGL without a GPU; --no-sandbox because CI runs as root.
 // With Debian's Chromium 156, 'swiftshader-webgl' loads the sample page in about 1.1 s
 // where 'swiftshader' takes about 2.5 s (same ANGLE/SwiftShader renderer string).
-const kChromiumArgs = ['--no-sandbox', '--use-angle=swiftshader-webgl', '--enable-unsafe-swiftshader'];
+// --disable-dev-shm-usage: a chroot or container may lack a large /dev/shm.
+const kChromiumArgs = ['--no-sandbox', '--use-angle=swiftshader-webgl', '--enable-unsafe-swiftshader',
+  '--disable-dev-shm-usage'];
 const kRelTol = 1e-9;  // tables show 10 significant digits: relative error <= 5e-11 after rounding.
 const kMaxPlotRows = 20000;
 
