@@ -1,0 +1,164 @@
+// BulletArmsWorld: arms of Bullet robots under impedance, each with its own controller through
+// the episode loop. Two arms of one ARMAR-III hold still only if the robot's gravity term is
+// added once; a resting arm's wrist reads zero once the tool's weight is subtracted; a pad
+// pressed into a table reads the impedance's force, as the environment feels it.
+#include "tandem/tasks/bullet_arms.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "tandem/core/input_error.hpp"
+#include "tandem/engine/trace_recorder.hpp"
+#include "tandem/robots/ik.hpp"
+#include "tandem/robots/kinematics.hpp"
+#include "tandem/tasks/assets.hpp"
+#include "tandem/tasks/task.hpp"
+
+namespace tandem {
+namespace {
+
+AssetCache& assets() {
+  static AssetCache cache(DataDir{TANDEM_SOURCE_DIR, DataDirOrigin::kBuildTree});
+  return cache;
+}
+
+// Holds the TCP where it was first observed (or at a fixed target), recording what it saw.
+class HoldController final : public ArmController {
+ public:
+  explicit HoldController(double rotational_damping) : rotational_damping_(rotational_damping) {}
+  void step(const ArmObservation& o, const PeerMessage*, ArmCommand& command) override {
+    if (!has_target_) {
+      target_ = o.X_WTcp;
+      has_target_ = true;
+    }
+    if (o.tick == 0) first_ = o.X_WTcp;
+    last_ = o;
+    command.mode = CommandMode::kImpedance;
+    command.X_WT = target_;
+    command.V_WT_W.setZero();
+    command.stiffness_n_per_m = stiffness_;
+    command.damping_ns_per_m = Eigen::Vector3d::Constant(80.0);
+    command.stiffness_nm_per_rad = Eigen::Vector3d::Constant(50.0);
+    command.damping_nms_per_rad = Eigen::Vector3d::Constant(rotational_damping_);
+  }
+  void set_target(const Eigen::Isometry3d& X_WT) {
+    target_ = X_WT;
+    has_target_ = true;
+  }
+  Eigen::Vector3d stiffness_ = Eigen::Vector3d::Constant(1000.0);
+  double rotational_damping_;
+  bool has_target_ = false;
+  Eigen::Isometry3d target_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d first_ = Eigen::Isometry3d::Identity();
+  ArmObservation last_;
+};
+
+class NoHooks final : public EpisodeHooks {
+ public:
+  Status after_tick(const ArmObservation&, bool) override { return Status::ok(); }
+};
+
+EpisodeStats run(BulletArmsWorld& world, std::span<ArmController* const> arms, double seconds) {
+  RandomStreams streams(1);
+  TraceRecorder trace;
+  TaskContext context{streams, trace, nullptr, &assets()};
+  EpisodeClock clock = EpisodeClock::from_rates(1e-3, 500.0);
+  clock.ticks = clock.ticks_in(seconds);
+  NoHooks hooks;
+  return run_episode(clock, world, arms, PeerChannelParams{}, PeerTopology::none(arms.size()),
+                     hooks, context);
+}
+
+TEST(BulletArms, TwoArmsOfOneRobotHoldStillWithItsGravityAddedOnce) {
+  SceneSpec spec;
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+  X_WB.linear() = Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitZ()).matrix();
+  X_WB.translation() = Eigen::Vector3d(1.0, -2.0, 0.0);
+  spec.robots.push_back({"armar", "robots/armar3/armar3.urdf", X_WB, true, {}});
+  spec.sensors.push_back({"right_wrist", "armar", "right_hand"});
+  spec.sensors.push_back({"left_wrist", "armar", "left_hand"});
+  BulletArmsWorld world(build_scene(spec, assets()), {{"armar", "right_arm", "right_wrist"},
+                                                      {"armar", "left_arm", "left_wrist"}});
+  const RobotModel& model = *world.scene().robot_model("armar");
+  Eigen::VectorXd q0 = model.neutral_configuration();
+  q0[model.dof_index("right_elbow").value] = -0.6;
+  q0[model.dof_index("left_elbow").value] = -0.6;
+  q0[model.dof_index("right_shoulder2").value] = 0.3;
+  q0[model.dof_index("left_shoulder2").value] = 0.3;
+  q0[model.dof_index("hip_pitch").value] = 0.1;
+  world.set_robot_configuration(0, q0);
+  // 2 N m s/rad: ARMAR-III's light wrist is past the explicit step's stability bound at 6.
+  HoldController right(2.0);
+  HoldController left(2.0);
+  ArmController* const arms[] = {&right, &left};
+  const EpisodeStats stats = run(world, arms, 1.0);
+  ASSERT_TRUE(stats.status.is_ok()) << stats.status.to_string();
+  // Gravity twice would sag the hands by centimetres (robots' bullet_consistency_test measures
+  // > 1 cm); held once, the residual is the torques' one-tick hold: well under 1 mm.
+  for (const HoldController* arm : {&right, &left}) {
+    const double drift = (arm->last_.X_WTcp.translation() - arm->first_.translation()).norm();
+    EXPECT_LT(drift, 1e-3);
+    // At rest, nothing touching: the wrist minus the hand's weight reads nothing (0.05 N of a
+    // several-newton weight).
+    EXPECT_LT(arm->last_.F_env_W.head<3>().norm(), 0.05) << arm->last_.F_env_W.transpose();
+    EXPECT_LT(arm->last_.F_env_W.tail<3>().norm(), 0.01) << arm->last_.F_env_W.transpose();
+  }
+  EXPECT_EQ(right.last_.q.size(), 7);
+}
+
+TEST(BulletArms, APadPressedIntoATableReadsTheImpedanceForce) {
+  const double table_top_z = 0.30;
+  const double depth_m = 0.03;
+  SceneSpec spec;
+  spec.world.solver_iterations = 50;
+  spec.robots.push_back({"lwr", "robots/lwr/lwr.urdf", Eigen::Isometry3d::Identity(), true, {}});
+  BodySpec table;
+  table.name = "table";
+  table.size_m = Eigen::Vector3d(0.5, 0.6, table_top_z);
+  table.mass_kg = 0.0;
+  table.X_WB.translation() = Eigen::Vector3d(0.55, 0.0, table_top_z / 2);
+  spec.bodies.push_back(table);
+  spec.sensors.push_back({"wrist", "lwr", "lwr_pad"});
+  BulletArmsWorld world(build_scene(spec, assets()), {{"lwr", "arm", "wrist"}});
+  const RobotModel& model = *world.scene().robot_model("lwr");
+  // Start hovering 4 cm above the table, the pad facing down.
+  Eigen::Isometry3d X_WTarget = Eigen::Isometry3d::Identity();
+  X_WTarget.linear() = Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitY()).matrix();
+  X_WTarget.translation() = Eigen::Vector3d(0.55, 0.05, table_top_z + 0.04);
+  Eigen::VectorXd q(7);
+  q << 0.0, 0.6, 0.0, -1.4, 0.0, 1.0, 0.0;
+  RobotData data(model);
+  ASSERT_EQ(solve_ik(model, data, model.chain("arm"), X_WTarget, IkParams{}, q).status,
+            IkStatus::kConverged);
+  world.set_robot_configuration(0, q);
+  HoldController arm(4.0);
+  arm.stiffness_ = Eigen::Vector3d(800.0, 800.0, 1000.0);
+  Eigen::Isometry3d pressed = X_WTarget;
+  pressed.translation().z() = table_top_z - depth_m;
+  arm.set_target(pressed);
+  ArmController* const arms[] = {&arm};
+  const EpisodeStats stats = run(world, arms, 4.0);
+  ASSERT_TRUE(stats.status.is_ok()) << stats.status.to_string();
+  // The pad pushes down on the table with K depth = 30 N (2 %, as the robots' test of the same
+  // set-up); the tool's own weight is not in it.
+  const Eigen::Vector3d& f = arm.last_.F_env_W.head<3>();
+  EXPECT_NEAR(f.z(), -1000.0 * depth_m, 0.02 * 1000.0 * depth_m) << f.transpose();
+  EXPECT_LT(f.head<2>().norm(), 0.05 * 1000.0 * depth_m);
+}
+
+TEST(BulletArms, UnknownNamesAreInputErrors) {
+  SceneSpec spec;
+  spec.robots.push_back({"lwr", "robots/lwr/lwr.urdf", Eigen::Isometry3d::Identity(), true, {}});
+  spec.sensors.push_back({"wrist", "lwr", "lwr_pad"});
+  auto make = [&](const ArmSpec& arm) {
+    BulletArmsWorld world(build_scene(spec, assets()), {arm});
+  };
+  EXPECT_THROW(make({"nobody", "arm", "wrist"}), InputError);
+  EXPECT_THROW(make({"lwr", "no_chain", "wrist"}), InputError);
+  EXPECT_THROW(make({"lwr", "arm", "no_sensor"}), InputError);
+}
+
+}  // namespace
+}  // namespace tandem
