@@ -9,8 +9,9 @@
 
 namespace tandem {
 
-BulletArmsWorld::BulletArmsWorld(Scene scene, const std::vector<ArmSpec>& arms)
-    : scene_(std::move(scene)) {
+BulletArmsWorld::BulletArmsWorld(Scene scene, const std::vector<ArmSpec>& arms,
+                                 const JointHold& hold)
+    : scene_(std::move(scene)), hold_(hold) {
   const std::vector<std::string> robot_names = scene_.robot_names();
   std::vector<int> robot_slot(robot_names.size(), -1);
   for (std::size_t a = 0; a < arms.size(); ++a) {
@@ -24,10 +25,17 @@ BulletArmsWorld::BulletArmsWorld(Scene scene, const std::vector<ArmSpec>& arms)
       const std::shared_ptr<const RobotModel>& model = scene_.robot_model(spec.robot);
       const MultiBodyHandle handle = scene_.robot(spec.robot);
       const int dofs = model->num_dofs();
-      robots_.push_back(Robot{handle, model, RobotData(*model),
+      robots_.push_back(Robot{handle,
+                              model,
+                              RobotData(*model),
                               scene_.world().multibody(handle).base_pose(),
-                              Eigen::VectorXd::Zero(dofs), Eigen::VectorXd::Zero(dofs),
-                              Eigen::VectorXd::Zero(dofs), Eigen::VectorXd::Zero(dofs), true});
+                              Eigen::VectorXd::Zero(dofs),
+                              Eigen::VectorXd::Zero(dofs),
+                              Eigen::VectorXd::Zero(dofs),
+                              Eigen::VectorXd::Zero(dofs),
+                              Eigen::VectorXd::Zero(dofs),
+                              {},
+                              true});
     }
     Robot& robot = robots_[static_cast<std::size_t>(robot_slot[r])];
     Arm arm;
@@ -48,7 +56,19 @@ BulletArmsWorld::BulletArmsWorld(Scene scene, const std::vector<ArmSpec>& arms)
     arm.tau = Eigen::VectorXd::Zero(robot.model->num_dofs());
     arms_.push_back(std::move(arm));
   }
-  for (Robot& robot : robots_) read_state(robot);
+  for (std::size_t r = 0; r < robots_.size(); ++r) {
+    Robot& robot = robots_[r];
+    std::vector<char> commanded(static_cast<std::size_t>(robot.model->num_dofs()), 0);
+    for (const Arm& arm : arms_) {
+      if (arm.robot != static_cast<int>(r)) continue;
+      for (const DofIndex dof : arm.chain->dofs) commanded[static_cast<std::size_t>(dof.value)] = 1;
+    }
+    for (int dof = 0; dof < robot.model->num_dofs(); ++dof) {
+      if (!commanded[static_cast<std::size_t>(dof)]) robot.held.push_back(dof);
+    }
+    read_state(robot);
+    robot.q_hold = robot.q;
+  }
 }
 
 void BulletArmsWorld::read_state(Robot& robot) {
@@ -65,6 +85,8 @@ void BulletArmsWorld::set_robot_configuration(int arm, const Eigen::Ref<const Ei
   body.set_joint_positions(q);
   body.set_joint_velocities(Eigen::VectorXd::Zero(body.num_dofs()));
   read_state(robot);
+  robot.q_hold = robot.q;
+  robot.dirty = true;
 }
 
 Eigen::Isometry3d BulletArmsWorld::tcp_pose(int arm) {
@@ -174,7 +196,20 @@ void BulletArmsWorld::step() {
   World& world = scene_.world();
   for (Robot& robot : robots_) {
     if (robot.dirty) sum_torques(robot);
-    world.multibody(robot.handle).add_joint_torques(robot.tau);
+    MultiBody& body = world.multibody(robot.handle);
+    if (!robot.held.empty()) {
+      // The joint servo of the dofs no arm commands runs at the physics rate.
+      body.joint_positions(robot.q);
+      body.joint_velocities(robot.qdot);
+      robot.tau_scratch = robot.tau;
+      for (const int dof : robot.held) {
+        robot.tau_scratch[dof] +=
+            hold_.stiffness * (robot.q_hold[dof] - robot.q[dof]) - hold_.damping * robot.qdot[dof];
+      }
+      body.add_joint_torques(robot.tau_scratch);
+    } else {
+      body.add_joint_torques(robot.tau);
+    }
   }
   world.step();
 }

@@ -32,17 +32,27 @@ struct ArmSpec {
 /// has. Each control tick it turns every arm's command into joint torques at the configuration it
 /// last observed and holds them over the tick's physics steps.
 ///
+/// The dofs of a robot that no arm commands (a platform, a hip, a head) are held at the positions
+/// of the last set_robot_configuration() by the robot's own joint servo, a PD at every physics
+/// step (`JointHold`), on top of the gravity term.
+///
 /// Observation of an arm (ArmObservation): its chain's joint positions and velocities as
 /// Bullet integrates them, its TCP pose and twist in W from the robot model at its base pose,
 /// and its wrist reading turned into the wrench the tool exerts on its environment: the sensor
 /// reading minus the tool's known static weight (its links' URDF masses and centres of mass),
 /// negated, moved to the TCP and rotated into W. The tool's inertia is not compensated: an
 /// accelerating tool reads -m a, as on a robot.
+/// Gains of the joint servo that holds a robot's dofs that no arm commands.
+struct JointHold {
+  double stiffness = 2000.0;  ///< [N m/rad | N/m]
+  double damping = 100.0;     ///< [N m s/rad | N s/m]
+};
+
 class BulletArmsWorld final : public EpisodeWorld {
  public:
   /// Takes the scene; throws InputError naming the arm for an unknown robot, chain or sensor,
   /// or a sensor on another robot.
-  BulletArmsWorld(Scene scene, const std::vector<ArmSpec>& arms);
+  BulletArmsWorld(Scene scene, const std::vector<ArmSpec>& arms, const JointHold& hold = {});
   BulletArmsWorld(const BulletArmsWorld&) = delete;
   BulletArmsWorld& operator=(const BulletArmsWorld&) = delete;
 
@@ -73,6 +83,8 @@ class BulletArmsWorld final : public EpisodeWorld {
     Eigen::VectorXd qdot;
     Eigen::VectorXd tau;          // held over the tick's physics steps
     Eigen::VectorXd tau_scratch;  // one arm's or the gravity term
+    Eigen::VectorXd q_hold;       // where the servo holds the dofs no arm commands
+    std::vector<int> held;        // those dofs
     bool dirty = true;            // a command arrived since tau was summed
   };
   struct Arm {
@@ -91,6 +103,7 @@ class BulletArmsWorld final : public EpisodeWorld {
   void sum_torques(Robot& robot);
 
   Scene scene_;
+  JointHold hold_;
   std::vector<Robot> robots_;
   std::vector<Arm> arms_;
 };
