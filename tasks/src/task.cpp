@@ -31,6 +31,19 @@ Status goal_at_least(const MetricSet& metrics, std::string_view metric, double b
   return goal(metrics, metric, bound, param, false);
 }
 
+Status check_goals(const MetricSet& metrics, std::initializer_list<Goal> goals) {
+  for (const Goal& g : goals) {
+    Status status = goal(metrics, g.metric, g.bound, g.param, g.at_most);
+    if (!status.is_ok()) return status;
+  }
+  return Status::ok();
+}
+
+void TaskResult::metrics_from_last_cycle() {
+  if (cycles.empty()) return;
+  for (const auto& [name, value] : cycles.back().entries()) metrics.set(name, value);
+}
+
 void TaskResult::take(const EpisodeStats& stats) {
   status = stats.status;
   sim_time_s = stats.sim_time_s;

@@ -125,21 +125,18 @@ double marker_x_m(const CoachingConfig& c) {
 // F = k_env max(0, -z), with a tutor who coaches periods [first, first + n): pushes along x at
 // the window of wiping phases (force mode, felt by the wrist sensor), or holds a marker near the
 // path (gesture mode, seen by the arm's vision).
-class CoachingPlant final : public EpisodeWorld {
+class CoachingPlant final : public TrackingPlant {
  public:
   CoachingPlant(const CoachingConfig& c, double start_x_m, double start_z_m)
-      : c_(c),
+      : TrackingPlant(Eigen::Vector3d(start_x_m, 0.0, start_z_m)),
+        c_(c),
         omega_(2.0 * std::numbers::pi * c.frequency_hz),
-        marker_x_m_(marker_x_m(c)),
-        x_m_(start_x_m),
-        z_m_(start_z_m) {}
+        marker_x_m_(marker_x_m(c)) {}
 
-  Plant plant() const override { return Plant::kAnalytic; }
-  int arms() const override { return 1; }
   void observe(int /*arm*/, ArmObservation& o) override {
     const int period = o.window;  // the episode's windows are the wiping periods
     const bool coached = period >= c_.first_period && period < c_.first_period + c_.coach_periods;
-    force_n_ = c_.stiffness_n_per_m * std::max(0.0, -z_m_);  // surface at z = 0
+    force_n_ = c_.stiffness_n_per_m * std::max(0.0, -z_m());  // surface at z = 0
     push_n_ = 0.0;
     if (coached && c_.mode == CoachMode::kForce) {
       // The tutor pushes at the window of wiping phases, read off the motion's clock.
@@ -150,38 +147,23 @@ class CoachingPlant final : public EpisodeWorld {
         push_n_ = c_.push_n * bump * bump;
       }
     }
-    o.X_WTcp.translation().x() = x_m_;
-    o.X_WTcp.translation().z() = z_m_;
+    o.X_WTcp.translation().x() = x_m();
+    o.X_WTcp.translation().z() = z_m();
     o.F_env_W[0] = -push_n_;   // the tutor pushes the tool along +x
     o.F_env_W[2] = -force_n_;  // the tool presses down on the surface
     o.coaching = coached;
     o.marker_seen = coached && c_.mode == CoachMode::kGesture;
     o.p_WMarker_W.x() = marker_x_m_;
   }
-  void command(int /*arm*/, const ArmCommand& command) override {
-    x_cmd_m_ = command.X_WT.translation().x();
-    z_cmd_m_ = command.X_WT.translation().z();
-  }
-  void step() override {
-    x_m_ = x_cmd_m_;
-    z_m_ = z_cmd_m_;
-  }
-  const Status& status() const override { return status_; }
-
-  double x_m() const { return x_m_; }
-  double z_m() const { return z_m_; }
+  double x_m() const { return tool_W().x(); }
+  double z_m() const { return tool_W().z(); }
   double force_n() const { return force_n_; }
   double push_n() const { return push_n_; }
 
  private:
-  Status status_;  // always ok: the plant's own checks are the task's hooks
   const CoachingConfig& c_;
   double omega_;
   double marker_x_m_;  // fixed: computed once
-  double x_m_;
-  double z_m_;
-  double x_cmd_m_ = 0.0;
-  double z_cmd_m_ = 0.0;
   double force_n_ = 0.0;
   double push_n_ = 0.0;
 };
@@ -369,23 +351,19 @@ class CoachingHooks final : public EpisodeHooks {
   WindowMetrics cycles_;
 };
 
-class CoachingTask final : public Task {
+class CoachingTask final : public BoundTask<CoachingConfig> {
  public:
-  CoachingTask() : binding_(make_binding()) {
-    description_.name = "coaching";
-    description_.description =
-        "A tutor changes part of a wiping path by pushes or by a gesture field; the rest stays "
-        "(P1 V)";
-    description_.controllers = {"coaching"};
-    description_.params = binding_.specs();
-  }
+  CoachingTask()
+      : BoundTask(
+            "coaching",
+            "A tutor changes part of a wiping path by pushes or by a gesture field; the rest stays "
+            "(P1 V)",
+            std::vector<std::string>{"coaching"}, make_binding()) {}
 
-  const TaskDescription& describe() const override { return description_; }
-
-  TaskResult run(const ParamSet& params, std::string_view /*controller*/,
-                 TaskContext& context) const override {
+  TaskResult run_config(const CoachingConfig& config, std::string_view /*controller*/,
+                        TaskContext& context) const override {
     constexpr double kDeg = std::numbers::pi / 180.0;
-    CoachingConfig c = binding_.read(params);
+    CoachingConfig c = config;
     c.center_rad = c.center_deg * kDeg;
     c.width_rad = c.width_deg * kDeg;
     c.guard_rad = c.guard_deg * kDeg;
@@ -440,23 +418,14 @@ class CoachingTask final : public Task {
                                      std::to_string(c.periods) + " periods");
     }
     if (result.status.is_ok()) {
-      result.status = goal_at_least(result.metrics, "change_inside_m", c.goal_change_inside_m,
-                                    "goal.change_inside_m");
-    }
-    if (result.status.is_ok()) {
-      result.status = goal_at_most(result.metrics, "change_outside_m", c.goal_change_outside_m,
-                                   "goal.change_outside_m");
-    }
-    if (result.status.is_ok()) {
       result.status =
-          goal_at_most(result.metrics, "force_rms_n", c.goal_force_rms_n, "goal.force_rms_n");
+          check_goals(result.metrics,
+                      {{"change_inside_m", c.goal_change_inside_m, "goal.change_inside_m", false},
+                       {"change_outside_m", c.goal_change_outside_m, "goal.change_outside_m"},
+                       {"force_rms_n", c.goal_force_rms_n, "goal.force_rms_n"}});
     }
     return result;
   }
-
- private:
-  ParamBinding<CoachingConfig> binding_;
-  TaskDescription description_;
 };
 
 }  // namespace

@@ -123,46 +123,30 @@ constexpr double kDivergenceForceN = 1e6;
 
 // P1's simulated plant: a perfectly tracking tool pressing down on an elastic surface of height
 // s(x), F = k_env max(0, s(x) - y); the measured force carries uniform noise.
-class WipePlant final : public EpisodeWorld {
+class WipePlant final : public TrackingPlant {
  public:
   WipePlant(const ForceAdaptConfig& c, double start_y_m, std::mt19937_64& noise)
-      : c_(c), y_m_(start_y_m), noise_(noise) {}
+      : TrackingPlant(Eigen::Vector3d(0.0, 0.0, start_y_m)), c_(c), noise_(noise) {}
 
-  Plant plant() const override { return Plant::kAnalytic; }
-  int arms() const override { return 1; }
   void observe(int /*arm*/, ArmObservation& o) override {
-    surface_m_ = c_.surface_height_m(x_m_);
-    force_n_ = c_.stiffness_n_per_m * std::max(0.0, surface_m_ - y_m_);
+    surface_m_ = c_.surface_height_m(x_m());
+    force_n_ = c_.stiffness_n_per_m * std::max(0.0, surface_m_ - y_m());
     double measured_n = force_n_;
     if (c_.noise_n > 0.0) {
       measured_n += c_.noise_n * (2.0 * std::generate_canonical<double, 53>(noise_) - 1.0);
     }
-    o.X_WTcp.translation().x() = x_m_;
-    o.X_WTcp.translation().z() = y_m_;
+    o.X_WTcp.translation().x() = x_m();
+    o.X_WTcp.translation().z() = y_m();
     o.F_env_W[2] = -measured_n;  // the tool pushes down
   }
-  void command(int /*arm*/, const ArmCommand& command) override {
-    x_cmd_m_ = command.X_WT.translation().x();
-    y_cmd_m_ = command.X_WT.translation().z();
-  }
-  void step() override {
-    x_m_ = x_cmd_m_;
-    y_m_ = y_cmd_m_;
-  }
-  const Status& status() const override { return status_; }
 
-  double x_m() const { return x_m_; }
-  double y_m() const { return y_m_; }
+  double x_m() const { return tool_W().x(); }
+  double y_m() const { return tool_W().z(); }
   double surface_m() const { return surface_m_; }
   double force_n() const { return force_n_; }
 
  private:
-  Status status_;  // always ok: the plant's own checks are the task's hooks
   const ForceAdaptConfig& c_;
-  double x_m_ = 0.0;
-  double y_m_;
-  double x_cmd_m_ = 0.0;
-  double y_cmd_m_ = 0.0;
   double surface_m_ = 0.0;
   double force_n_ = 0.0;
   std::mt19937_64& noise_;
@@ -318,22 +302,18 @@ class WipeHooks final : public EpisodeHooks {
   WindowMetrics cycles_;
 };
 
-class ForceAdaptTask final : public Task {
+class ForceAdaptTask final : public BoundTask<ForceAdaptConfig> {
  public:
-  ForceAdaptTask() : binding_(make_binding()) {
-    description_.name = "force-adapt";
-    description_.description =
-        "A periodic wiping motion adapts its height to a surface: velocity-resolved, Direct and "
-        "Diff adaptation (P1 III-IV)";
-    for (const auto& [name, method] : kMethods) description_.controllers.push_back(name);
-    description_.params = binding_.specs();
-  }
+  ForceAdaptTask()
+      : BoundTask("force-adapt",
+                  "A periodic wiping motion adapts its height to a surface: velocity-resolved, "
+                  "Direct and "
+                  "Diff adaptation (P1 III-IV)",
+                  choice_names(kMethods), make_binding()) {}
 
-  const TaskDescription& describe() const override { return description_; }
-
-  TaskResult run(const ParamSet& params, std::string_view controller,
-                 TaskContext& context) const override {
-    ForceAdaptConfig c = binding_.read(params);
+  TaskResult run_config(const ForceAdaptConfig& config, std::string_view controller,
+                        TaskContext& context) const override {
+    ForceAdaptConfig c = config;
     c.slope = std::tan(c.slope_deg * std::numbers::pi / 180.0);
     EpisodeClock clock = c.world.clock();
     const double dt_s = clock.control_dt_s();
@@ -352,10 +332,7 @@ class ForceAdaptTask final : public Task {
     PeriodicDmpParams dmp_params;
     dmp_params.kernels = c.kernels;
     const Eigen::MatrixXd demo = Eigen::MatrixXd::Constant(samples_per_period, 1, start_m);
-    ForceAdaptationMethod method = ForceAdaptationMethod::kDirect;
-    for (const auto& [name, m] : kMethods) {
-      if (name == controller) method = m;
-    }
+    const ForceAdaptationMethod method = choice_value(kMethods, controller);
     WipeController arm(c, method, fit_periodic_dmp(dmp_params, demo, dt_s, omega), dt_s);
     WipePlant plant(c, arm.start_y_m(), context.streams[RngStream::kNoise]);
     WipeHooks hooks(c, context.trace, plant, arm);
@@ -367,25 +344,15 @@ class ForceAdaptTask final : public Task {
         run_episode(clock, plant, arms, PeerChannelParams{}, PeerTopology::none(1), hooks, context);
     result.take(stats);
     result.cycles = hooks.cycles(stats.windows);
-    if (!result.cycles.empty()) {
-      for (const auto& [name, value] : result.cycles.back().entries()) {
-        result.metrics.set(name, value);
-      }
-    }
-    if (result.status.is_ok()) {
-      result.status = goal_at_most(result.metrics, "contact_lost_fraction", c.goal_contact_lost,
-                                   "goal.contact_lost_fraction");
-    }
+    result.metrics_from_last_cycle();
     if (result.status.is_ok()) {
       result.status =
-          goal_at_most(result.metrics, "force_rms_n", c.goal_force_rms_n, "goal.force_rms_n");
+          check_goals(result.metrics,
+                      {{"contact_lost_fraction", c.goal_contact_lost, "goal.contact_lost_fraction"},
+                       {"force_rms_n", c.goal_force_rms_n, "goal.force_rms_n"}});
     }
     return result;
   }
-
- private:
-  ParamBinding<ForceAdaptConfig> binding_;
-  TaskDescription description_;
 };
 
 }  // namespace

@@ -223,22 +223,17 @@ Eigen::MatrixXd minimum_jerk(const Eigen::Vector3d& p0, const Eigen::Vector3d& p
   return demo;
 }
 
-class LwrPairTask final : public Task {
+class LwrPairTask final : public BoundTask<LwrPairConfig> {
  public:
-  LwrPairTask() : binding_(make_binding()) {
-    description_.name = "lwr-pair";
-    description_.description =
-        "Two KUKA LWRs in Bullet lift their hands level, each under its own DMP, coupled by a "
-        "virtual spring through the peer channel (P2 eq 10)";
-    for (const auto& [name, value] : kControllers) description_.controllers.push_back(name);
-    description_.params = binding_.specs();
-  }
+  LwrPairTask()
+      : BoundTask(
+            "lwr-pair",
+            "Two KUKA LWRs in Bullet lift their hands level, each under its own DMP, coupled by a "
+            "virtual spring through the peer channel (P2 eq 10)",
+            choice_names(kControllers), make_binding()) {}
 
-  const TaskDescription& describe() const override { return description_; }
-
-  TaskResult run(const ParamSet& params, std::string_view controller,
-                 TaskContext& context) const override {
-    const LwrPairConfig c = binding_.read(params);
+  TaskResult run_config(const LwrPairConfig& c, std::string_view controller,
+                        TaskContext& context) const override {
     EpisodeClock clock = c.world.clock();
     clock.ticks = clock.ticks_in(c.duration_s);
     const double dt_s = clock.control_dt_s();
@@ -247,10 +242,7 @@ class LwrPairTask final : public Task {
                        format_double(c.tau_s) + " s at " + format_double(c.world.control_rate_hz) +
                        " Hz");
     }
-    Coupling coupling = Coupling::kCoupled;
-    for (const auto& [name, value] : kControllers) {
-      if (name == controller) coupling = value;
-    }
+    const Coupling coupling = choice_value(kControllers, controller);
 
     SceneSpec spec;
     spec.world.step_s = c.world.physics_dt_s;
@@ -292,19 +284,12 @@ class LwrPairTask final : public Task {
         run_episode(clock, world, controllers, c.channel, PeerTopology::pair(), hooks, context));
     hooks.fill(result.metrics);
     if (result.status.is_ok()) {
-      result.status = goal_at_most(result.metrics, "position_error_m", c.goal_position_error_m,
-                                   "goal.position_error_m");
-    }
-    if (result.status.is_ok()) {
-      result.status =
-          goal_at_most(result.metrics, "height_gap_m", c.goal_height_gap_m, "goal.height_gap_m");
+      result.status = check_goals(
+          result.metrics, {{"position_error_m", c.goal_position_error_m, "goal.position_error_m"},
+                           {"height_gap_m", c.goal_height_gap_m, "goal.height_gap_m"}});
     }
     return result;
   }
-
- private:
-  ParamBinding<LwrPairConfig> binding_;
-  TaskDescription description_;
 };
 
 }  // namespace

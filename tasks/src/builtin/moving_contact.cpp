@@ -108,44 +108,32 @@ constexpr double kDivergenceForceN = 1e6;
 // The plant of P2 IV: a perfectly tracking robot (R1 = 1) pressing along +z on an object that
 // moves periodically, through the elastic contact F = k_env (y - o) (P2 eq 9). The measured force
 // uses the robot position with uniform noise.
-class MovingContactPlant final : public EpisodeWorld {
+class MovingContactPlant final : public TrackingPlant {
  public:
   MovingContactPlant(const MovingContactConfig& c, double start_m, std::mt19937_64& noise)
-      : c_(c), omega_(2.0 * std::numbers::pi * c.frequency_hz), robot_m_(start_m), noise_(noise) {}
-
-  Plant plant() const override { return Plant::kAnalytic; }
-  int arms() const override { return 1; }
+      : TrackingPlant(Eigen::Vector3d(0.0, 0.0, start_m)),
+        c_(c),
+        omega_(2.0 * std::numbers::pi * c.frequency_hz),
+        noise_(noise) {}
 
   void observe(int /*arm*/, ArmObservation& o) override {
     object_m_ = c_.center_m + c_.amplitude_m * waveform_value(c_.waveform, omega_ * time_s());
-    force_n_ = c_.stiffness_n_per_m * (robot_m_ - object_m_);
-    const double noisy_m = robot_m_ + uniform_symmetric(noise_, c_.noise_m);
-    o.X_WTcp.translation().z() = robot_m_;
+    force_n_ = c_.stiffness_n_per_m * (robot_m() - object_m_);
+    const double noisy_m = robot_m() + uniform_symmetric(noise_, c_.noise_m);
+    o.X_WTcp.translation().z() = robot_m();
     o.F_env_W[2] = c_.stiffness_n_per_m * (noisy_m - object_m_);
   }
-  void command(int /*arm*/, const ArmCommand& command) override {
-    commanded_m_ = command.X_WT.translation().z();
-  }
-  void step() override {
-    robot_m_ = commanded_m_;  // perfect tracking
-    ++steps_;
-  }
-  const Status& status() const override { return status_; }
 
-  double time_s() const { return static_cast<double>(steps_) * c_.world.physics_dt_s; }
+  double time_s() const { return static_cast<double>(steps()) * c_.world.physics_dt_s; }
   double object_m() const { return object_m_; }
-  double robot_m() const { return robot_m_; }
+  double robot_m() const { return tool_W().z(); }
   double force_n() const { return force_n_; }
 
  private:
-  Status status_;  // always ok: the plant's own checks are the task's hooks
   const MovingContactConfig& c_;
   double omega_;
-  double robot_m_;
-  double commanded_m_ = 0.0;
   double object_m_ = 0.0;
   double force_n_ = 0.0;
-  std::int64_t steps_ = 0;
   std::mt19937_64& noise_;
 };
 
@@ -289,22 +277,16 @@ class MovingContactHooks final : public EpisodeHooks {
   WindowMetrics cycles_;
 };
 
-class MovingContactTask final : public Task {
+class MovingContactTask final : public BoundTask<MovingContactConfig> {
  public:
-  MovingContactTask() : binding_(make_binding()) {
-    description_.name = "moving-contact";
-    description_.description =
-        "Keep a desired force on a periodically moving object: feedback vs feedback + "
-        "repetitive-control feed-forward (P2 IV)";
-    description_.controllers = {"fb", "fb+ff"};
-    description_.params = binding_.specs();
-  }
+  MovingContactTask()
+      : BoundTask("moving-contact",
+                  "Keep a desired force on a periodically moving object: feedback vs feedback + "
+                  "repetitive-control feed-forward (P2 IV)",
+                  std::vector<std::string>{"fb", "fb+ff"}, make_binding()) {}
 
-  const TaskDescription& describe() const override { return description_; }
-
-  TaskResult run(const ParamSet& params, std::string_view controller,
-                 TaskContext& context) const override {
-    const MovingContactConfig c = binding_.read(params);
+  TaskResult run_config(const MovingContactConfig& c, std::string_view controller,
+                        TaskContext& context) const override {
     EpisodeClock clock = c.world.clock();
     const double dt_s = clock.control_dt_s();
     const double period_s = 1.0 / c.frequency_hz;
@@ -350,10 +332,6 @@ class MovingContactTask final : public Task {
     }
     return result;
   }
-
- private:
-  ParamBinding<MovingContactConfig> binding_;
-  TaskDescription description_;
 };
 
 }  // namespace

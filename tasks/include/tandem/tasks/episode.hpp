@@ -45,11 +45,11 @@ struct EpisodeClock {
 struct ArmObservation {
   double time_s = 0.0;
   std::int64_t tick = 0;
-  int window = 0;             ///< Period or epoch index.
+  int window = 0;                ///< Period or epoch index.
   std::int64_t window_tick = 0;  ///< Ticks since the window began.
-  double window_phase = 0.0;  ///< Fraction of the current window elapsed, in [0, 1).
-  Eigen::VectorXd q;          ///< The arm's joint positions [rad | m] (empty on a 1-D plant).
-  Eigen::VectorXd qdot;       ///< The arm's joint velocities.
+  double window_phase = 0.0;     ///< Fraction of the current window elapsed, in [0, 1).
+  Eigen::VectorXd q;             ///< The arm's joint positions [rad | m] (empty on a 1-D plant).
+  Eigen::VectorXd qdot;          ///< The arm's joint velocities.
   Eigen::Isometry3d X_WTcp = Eigen::Isometry3d::Identity();
   Vector6d V_WTcp_W = Vector6d::Zero();  ///< TCP twist [v; w] in W.
   /// The wrench the tool exerts on its environment [f; tau] (N; N m) about the TCP, in W, as the
@@ -114,6 +114,39 @@ class EpisodeWorld {
   virtual const Status& status() const = 0;
   /// The Bullet World behind it, for scene recordings; nullptr for an analytic plant.
   virtual const World* bullet_world() const { return nullptr; }
+};
+
+/// The papers' analytic plant of one arm: a perfectly tracking robot (R1 = 1) whose tool takes
+/// the commanded TCP position at each physics step. A task's plant derives from it and adds its
+/// environment (surface, moving object, tutor) in observe().
+class TrackingPlant : public EpisodeWorld {
+ public:
+  Plant plant() const final { return Plant::kAnalytic; }
+  int arms() const final { return 1; }
+  void command(int /*arm*/, const ArmCommand& command) final {
+    commanded_W_ = command.X_WT.translation();
+  }
+  void step() final {
+    tool_W_ = commanded_W_;
+    ++steps_;
+  }
+  /// Always ok: what a plant's state may do wrong, its task's hooks check.
+  const Status& status() const final { return status_; }
+
+  /// The tool's position in W [m].
+  const Eigen::Vector3d& tool_W() const { return tool_W_; }
+  /// Physics steps taken.
+  std::int64_t steps() const { return steps_; }
+
+ protected:
+  explicit TrackingPlant(const Eigen::Vector3d& start_W)
+      : tool_W_(start_W), commanded_W_(start_W) {}
+
+ private:
+  Status status_;
+  Eigen::Vector3d tool_W_;
+  Eigen::Vector3d commanded_W_;
+  std::int64_t steps_ = 0;
 };
 
 /// The task's per-tick work besides control: its trace row, its metrics, its goal.

@@ -29,6 +29,25 @@ const std::string& choice_name(const ChoiceTable<Enum>& table, Enum value) {
   return table.front().first;
 }
 
+/// The names of `table` in order (a task's controllers from its choice table).
+template <class Enum>
+std::vector<std::string> choice_names(const ChoiceTable<Enum>& table) {
+  std::vector<std::string> names;
+  names.reserve(table.size());
+  for (const auto& entry : table) names.push_back(entry.first);
+  return names;
+}
+
+/// The value of `name` in `table`; asserted present (names are checked against the table first).
+template <class Enum>
+Enum choice_value(const ChoiceTable<Enum>& table, std::string_view name) {
+  for (const auto& [text, value] : table) {
+    if (text == name) return value;
+  }
+  TANDEM_CHECK(false, "a checked name is one of its choice table's");
+  return table.front().second;
+}
+
 /// A task's parameters bound to the fields of its config struct, once: each entry is both the
 /// schema line (name, default, range, unit, description) and the read into the field, so there is
 /// no second list of names to keep in sync.

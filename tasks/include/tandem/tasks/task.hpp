@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <initializer_list>
 #include <random>
 #include <string>
 #include <string_view>
@@ -12,6 +13,7 @@
 #include "tandem/engine/scene_recording.hpp"
 #include "tandem/tasks/episode.hpp"
 #include "tandem/tasks/param.hpp"
+#include "tandem/tasks/param_binding.hpp"
 #include "tandem/tasks/random_streams.hpp"
 
 namespace tandem {
@@ -30,6 +32,8 @@ struct TaskResult {
 
   /// Copies status, counts and time from the episode loop.
   void take(const EpisodeStats& stats);
+  /// Sets every metric of the last entry of `cycles` (the final period or epoch) in `metrics`.
+  void metrics_from_last_cycle();
 };
 
 /// What `tandem list` and the parameter resolution know about a task.
@@ -55,6 +59,18 @@ Status goal_at_most(const MetricSet& metrics, std::string_view metric, double bo
 /// Same with `metrics[metric] >= bound`.
 Status goal_at_least(const MetricSet& metrics, std::string_view metric, double bound,
                      std::string_view param);
+
+/// One goal of a task on one metric: at most (or at least) `bound`, which parameter `param` sets.
+struct Goal {
+  std::string_view metric;
+  double bound = 0.0;
+  std::string_view param;
+  bool at_most = true;
+};
+
+/// The first goal of `goals` that `metrics` miss, as goal_at_most()/goal_at_least() word it; ok
+/// when all are met.
+Status check_goals(const MetricSet& metrics, std::initializer_list<Goal> goals);
 
 /// What the runner hands a task for one run: the only sources of randomness (named streams seeded
 /// by the runner), the trace to fill (one row per control tick), a progress sink (may be empty)
@@ -87,6 +103,37 @@ class Task {
   /// returns `failed:<reason>`.
   virtual TaskResult run(const ParamSet& params, std::string_view controller,
                          TaskContext& context) const = 0;
+};
+
+/// A task whose parameters are bound to a config struct once (ParamBinding): describe() is made
+/// from the name, description, controllers and binding given; run() reads the config and calls
+/// run_config().
+template <class Config>
+class BoundTask : public Task {
+ public:
+  BoundTask(std::string name, std::string description, std::vector<std::string> controllers,
+            ParamBinding<Config> binding)
+      : binding_(std::move(binding)) {
+    description_.name = std::move(name);
+    description_.description = std::move(description);
+    description_.controllers = std::move(controllers);
+    description_.params = binding_.specs();
+  }
+
+  const TaskDescription& describe() const final { return description_; }
+  TaskResult run(const ParamSet& params, std::string_view controller,
+                 TaskContext& context) const final {
+    return run_config(binding_.read(params), controller, context);
+  }
+
+ protected:
+  /// run() with the parameters read into their config.
+  virtual TaskResult run_config(const Config& config, std::string_view controller,
+                                TaskContext& context) const = 0;
+
+ private:
+  ParamBinding<Config> binding_;
+  TaskDescription description_;
 };
 
 }  // namespace tandem
