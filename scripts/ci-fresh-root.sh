@@ -156,6 +156,12 @@ say "fresh root made in $(($(date +%s) - start_s)) s"
 } >"$root/etc/apt/sources.list"
 [ -z "$host_apt_network" ] || echo "$host_apt_network" >"$root/etc/apt/apt.conf.d/00host-network"
 cp -L /etc/resolv.conf "$root/etc/resolv.conf" 2>/dev/null || true
+# The host's own certificate authorities (a TLS-inspecting proxy's, say) hold in the fresh root
+# too: the ca-certificates package that setup.sh installs there adds them to the system store.
+if compgen -G "/usr/local/share/ca-certificates/*.crt" >/dev/null; then
+  mkdir -p "$root/usr/local/share/ca-certificates"
+  cp -L /usr/local/share/ca-certificates/*.crt "$root/usr/local/share/ca-certificates/"
+fi
 [ -e "$root/etc/hosts" ] || printf '127.0.0.1\tlocalhost\n::1\tlocalhost ip6-localhost\n' \
   >"$root/etc/hosts"
 
@@ -173,6 +179,8 @@ chroot "$root" /bin/true 2>/dev/null || on_host "cannot chroot into the fresh ro
 env_in=(HOME=/root PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin
   LANG=C.UTF-8 TERM="${TERM:-dumb}")
 [ -z "${CI:-}" ] || env_in+=("CI=$CI")
+# Where the host points TLS clients at the system store, so does the fresh root (node reads it).
+[ -z "${NODE_EXTRA_CA_CERTS:-}" ] || env_in+=("NODE_EXTRA_CA_CERTS=/etc/ssl/certs/ca-certificates.crt")
 while IFS= read -r v; do env_in+=("$v=${!v}"); done < <(compgen -e | grep '^TANDEM_' || true)
 
 say "running \`$cmd_text\` inside the fresh Debian 12 root (in $inner_dir)"
