@@ -127,6 +127,9 @@ std::string metrics_json(const TaskDescription& task, std::string_view controlle
   root["plant"] = std::string(plant_name(result.plant));
   root["params"] = params_json(params);
   root["metrics"] = metrics_object(result.metrics);
+  Json labels = Json::object();
+  for (const auto& [name, value] : result.labels) labels[name] = value;
+  root["labels"] = std::move(labels);
   Json cycles = Json::array();
   for (const auto& cycle : result.cycles) cycles.push_back(metrics_object(cycle));
   root["cycles"] = std::move(cycles);

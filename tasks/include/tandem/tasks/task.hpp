@@ -26,6 +26,8 @@ struct TaskResult {
   Plant plant = Plant::kAnalytic;  ///< What was simulated.
   MetricSet metrics;
   std::vector<MetricSet> cycles;   ///< One entry per learning epoch or period.
+  /// The few string results (a chosen grasp), metrics.json's `labels`.
+  std::vector<std::pair<std::string, std::string>> labels;
   double sim_time_s = 0.0;         ///< Simulated time covered by the run.
   std::int64_t control_ticks = 0;  ///< Control ticks run.
   std::int64_t physics_steps = 0;  ///< Physics (or plant) integration steps taken.
