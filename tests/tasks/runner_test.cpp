@@ -70,8 +70,9 @@ TEST(Runner, MetricsJsonHasTheDesignLayoutWithResolvedParams) {
       nlohmann::ordered_json::parse(metrics_json(task.describe(), "plain", 42, params, outcome));
   std::vector<std::string> keys;
   for (const auto& item : json.items()) keys.push_back(item.key());
-  EXPECT_EQ(keys, (std::vector<std::string>{"task", "controller", "seed", "status", "plant",
-                                            "params", "metrics", "cycles", "timing", "build"}));
+  EXPECT_EQ(keys,
+            (std::vector<std::string>{"task", "controller", "seed", "status", "plant", "params",
+                                      "metrics", "labels", "cycles", "timing", "build"}));
   EXPECT_EQ(json["task"], "walk");
   EXPECT_EQ(json["seed"], 42);
   EXPECT_EQ(json["status"], "ok");
