@@ -118,4 +118,9 @@ if(TARGET tandem)
   tandem_add_report_test(lwr_pair lwr-pair left/lwr_pad --set record.contacts=true)
   tandem_add_report_test(moving_contact moving-contact none --controller fb+ff
                          --set duration_s=4 --set goal.force_rms_n=4)
+  add_test(NAME report.compare_moving_contact
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/report/run_compare_browser_test.sh
+                   $<TARGET_FILE:tandem> ${CMAKE_BINARY_DIR}/test-output/report/compare_moving_contact
+                   moving-contact fb,fb+ff --seeds 2 --set duration_s=6 --set goal.force_rms_n=4)
+  set_tests_properties(report.compare_moving_contact PROPERTIES LABELS report TIMEOUT 180)
 endif()

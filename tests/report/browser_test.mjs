@@ -148,14 +148,21 @@ async function main() {
 
     // 5. The metrics table, read back from the page, equals metrics.json.
     const shown = await page.evaluate(() => window.tandemReport.metricsTable());
-    const want = metricsJson.metrics ?? {};
+    // A comparison's table holds `controller/metric` -> mean over seeds, compare.json's summary.
+    let want = metricsJson.metrics ?? {};
+    if (metricsJson.summary && Array.isArray(metricsJson.runs)) {
+      want = {};
+      for (const [controller, metrics] of Object.entries(metricsJson.summary)) {
+        for (const [name, stats] of Object.entries(metrics)) want[`${controller}/${name}`] = stats.mean;
+      }
+    }
     const wantNames = Object.keys(want).sort();
     const shownNames = Object.keys(shown).sort();
     const missing = wantNames.filter((k2) => !(k2 in shown));
     const extra = shownNames.filter((k2) => !(k2 in want));
     const wrong = wantNames.filter((k2) => k2 in shown && !sameNumber(shown[k2], want[k2]))
       .map((k2) => `${k2}: page ${shown[k2]}, metrics.json ${want[k2]}`);
-    check('the metrics table equals metrics.json', missing.length === 0 && extra.length === 0 && wrong.length === 0,
+    check(`the metrics table equals ${metricsJson.summary ? 'compare.json' : 'metrics.json'}`, missing.length === 0 && extra.length === 0 && wrong.length === 0,
       [`${wantNames.length} metrics`, missing.length ? `missing ${missing.join(', ')}` : '',
         extra.length ? `extra ${extra.join(', ')}` : '', wrong.join('; ')].filter((s) => s).join('; '));
 
