@@ -30,7 +30,7 @@ void append_number(std::string& out, double value) {
   out.append(buffer, result.ptr);
 }
 
-void append_string(std::string& out, const std::string& text) {
+void append_string(std::string& out, std::string_view text) {
   out += '"';
   for (const char c : text) {
     switch (c) {
@@ -59,8 +59,8 @@ void append_string(std::string& out, const std::string& text) {
 void append_pose(std::string& out, const Eigen::Isometry3d& X) {
   Eigen::Quaterniond q(X.linear());
   q.normalize();
-  const double values[7] = {X.translation().x(), X.translation().y(), X.translation().z(),
-                            q.x(), q.y(), q.z(), q.w()};
+  const double values[7] = {
+      X.translation().x(), X.translation().y(), X.translation().z(), q.x(), q.y(), q.z(), q.w()};
   out += '[';
   for (int i = 0; i < 7; ++i) {
     if (i > 0) out += ',';
@@ -162,8 +162,8 @@ SceneRecorder::SceneRecorder(const World& world, const RecordingOptions& options
   }
   for (int s = 0; s < world.num_soft_bodies(); ++s) {
     const SoftBodyHandle handle{s};
-    soft_.push_back({world.soft_body_name(handle), world.soft_node_count(handle),
-                     world.soft_faces(handle)});
+    soft_.push_back(
+        {world.soft_body_name(handle), world.soft_node_count(handle), world.soft_faces(handle)});
   }
 }
 

@@ -233,35 +233,58 @@ void World::set_body_material(BodyHandle body, const ContactMaterial& material) 
 }
 
 GraspHandle World::make_grasp(MultiBodyHandle robot, int link, BodyHandle body) {
+  const GraspHandle grasp = prepare_grasp(robot, link, body);
+  engage(grasp);
+  return grasp;
+}
+
+GraspHandle World::prepare_grasp(MultiBodyHandle robot, int link, BodyHandle body) {
   MultiBody& mb = multibody(robot);
   require(link >= 0 && link < mb.num_links(),
           "grasp: link " + format_double(link) + " out of range for '" + mb.name() + "'");
   Body& target = *bodies_.at(static_cast<std::size_t>(body.index));
   require(target.rigid->getInvMass() > 0.0,
           "grasp: body '" + target.name + "' is static; only dynamic bodies can be grasped");
-  const int b = MultiBody::bullet_link(link);
-  btMultiBody& bt = mb.bullet();
-  // Link centre-of-mass frame C and body frame B in W.
-  const Eigen::Matrix3d R_WC = to_eigen(bt.localFrameToWorld(b, btMatrix3x3::getIdentity()));
-  const Eigen::Vector3d p_WC = to_eigen(bt.localPosToWorld(b, btVector3(0, 0, 0)));
-  const Eigen::Isometry3d X_WB = to_eigen(target.rigid->getCenterOfMassTransform());
   auto grasp = std::make_unique<Grasp>();
   grasp->robot = robot;
   grasp->link = link;
   grasp->body = body;
+  grasp->constraint = std::make_unique<LinkWeldConstraint>(
+      &mb.bullet(), MultiBody::bullet_link(link), target.rigid.get(), btVector3(0, 0, 0),
+      btVector3(0, 0, 0), btMatrix3x3::getIdentity(), btMatrix3x3::getIdentity());
+  grasp->constraint->setMaxAppliedImpulse(1e6);
+  const std::string what =
+      mb.name() + "." + mb.model().links[static_cast<std::size_t>(link)].name + " " + target.name;
+  grasp->grasp_text = "grasp " + what;
+  grasp->release_text = "release " + what;
+  // Adding and removing once leaves the world's constraint array with room for it; the events
+  // get room for many engagements.
+  impl_->world->addMultiBodyConstraint(grasp->constraint.get());
+  impl_->world->removeMultiBodyConstraint(grasp->constraint.get());
+  events_.reserve(events_.size() + 64);
+  grasps_.push_back(std::move(grasp));
+  return GraspHandle{static_cast<int>(grasps_.size()) - 1};
+}
+
+void World::engage(GraspHandle handle) {
+  Grasp& grasp = *grasps_.at(static_cast<std::size_t>(handle.index));
+  if (grasp.active) return;
+  const Body& target = *bodies_[static_cast<std::size_t>(grasp.body.index)];
+  const int b = MultiBody::bullet_link(grasp.link);
+  const btMultiBody& bt = multibody(grasp.robot).bullet();
+  // Link centre-of-mass frame C and body frame B in W.
+  const Eigen::Matrix3d R_WC = to_eigen(bt.localFrameToWorld(b, btMatrix3x3::getIdentity()));
+  const Eigen::Vector3d p_WC = to_eigen(bt.localPosToWorld(b, btVector3(0, 0, 0)));
+  const Eigen::Isometry3d X_WB = to_eigen(target.rigid->getCenterOfMassTransform());
   // Pivot at the body's origin; constraint frame = the body's axes (frame in B is identity, so
   // Bullet's error term is R_frameA^T R_WC^T R_WB, zero while welded).
-  grasp->p_CPivot = R_WC.transpose() * (X_WB.translation() - p_WC);
-  grasp->R_CFrame = R_WC.transpose() * X_WB.linear();
-  grasp->constraint = std::make_unique<LinkWeldConstraint>(
-      &bt, b, target.rigid.get(), to_bt(grasp->p_CPivot), btVector3(0, 0, 0),
-      to_bt(grasp->R_CFrame), btMatrix3x3::getIdentity());
-  grasp->constraint->setMaxAppliedImpulse(1e6);
-  impl_->world->addMultiBodyConstraint(grasp->constraint.get());
-  grasp->active = true;
-  grasps_.push_back(std::move(grasp));
-  events_.push_back({time_s(), "grasp " + mb.name() + "." + mb.model().links[static_cast<std::size_t>(link)].name + " " + target.name});
-  return GraspHandle{static_cast<int>(grasps_.size()) - 1};
+  grasp.p_CPivot = R_WC.transpose() * (X_WB.translation() - p_WC);
+  grasp.R_CFrame = R_WC.transpose() * X_WB.linear();
+  grasp.constraint->setPivotInA(to_bt(grasp.p_CPivot));
+  grasp.constraint->setFrameInA(to_bt(grasp.R_CFrame));
+  impl_->world->addMultiBodyConstraint(grasp.constraint.get());
+  grasp.active = true;
+  events_.push_back({time_s(), grasp.grasp_text});
 }
 
 void World::release(GraspHandle grasp) {
@@ -269,10 +292,7 @@ void World::release(GraspHandle grasp) {
   if (!g.active) return;
   impl_->world->removeMultiBodyConstraint(g.constraint.get());
   g.active = false;
-  const MultiBody& mb = multibody(g.robot);
-  events_.push_back({time_s(), "release " + mb.name() + "." +
-                                   mb.model().links[static_cast<std::size_t>(g.link)].name + " " +
-                                   bodies_[static_cast<std::size_t>(g.body.index)]->name});
+  events_.push_back({time_s(), g.release_text});
 }
 
 bool World::is_held(GraspHandle grasp) const {

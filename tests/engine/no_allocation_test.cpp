@@ -121,5 +121,36 @@ TEST(NoAllocation, FtNoiseApply) {
   EXPECT_TRUE(std::isfinite(sum));
 }
 
+// A prepared grasp is engaged and released during the run without allocating, the first time
+// included: in a fresh world the first engagement happens inside a run's loop (a task's grasp
+// phase), so the warm-up covers no weld.
+TEST(NoAllocation, PreparedGraspsEngageAndReleaseWithoutAllocating) {
+  const UrdfModel model =
+      load_urdf(std::filesystem::path(TANDEM_SOURCE_DIR) / "tests/engine/data/arm2.urdf");
+  World world;
+  world.add_ground();
+  const MultiBodyHandle arm = world.add_multibody(model, Eigen::Isometry3d::Identity(), true);
+  world.multibody(arm).set_joint_positions(Eigen::Vector2d(0.5, -0.9));
+  const int hand = world.multibody(arm).link_index("hand");
+  const BodyHandle box =
+      world.add_box("box", Eigen::Vector3d(0.1, 0.1, 0.1), 2.0,
+                    world.multibody(arm).link_pose(hand) * translation(0.04, 0.0, -0.07));
+  const GraspHandle grasp = world.prepare_grasp(arm, hand, box);
+  // Warm-up without the weld: the box falls and lands (contacts reach their size).
+  for (int i = 0; i < 300; ++i) ASSERT_TRUE(world.step());
+  const long allocations = test::count_mallocs([&] {
+    for (int cycle = 0; cycle < 3; ++cycle) {
+      world.engage(grasp);
+      for (int i = 0; i < 20; ++i) world.step();
+      world.release(grasp);
+      for (int i = 0; i < 20; ++i) world.step();
+    }
+  });
+  EXPECT_EQ(allocations, 0);
+  ASSERT_EQ(world.events().size(), 6U);
+  EXPECT_EQ(world.events()[0].text, "grasp arm2.hand box");
+  EXPECT_EQ(world.events()[1].text, "release arm2.hand box");
+}
+
 }  // namespace
 }  // namespace tandem

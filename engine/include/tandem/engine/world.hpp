@@ -92,7 +92,7 @@ struct ContactSummary {
   static constexpr int kMaxPoints = 32;
   double normal_force_n = 0.0;  ///< sum of the normal forces [N] (>= 0: contacts only push)
   Eigen::Vector3d friction_force_W = Eigen::Vector3d::Zero();  ///< friction on a [N], in W
-  Eigen::Vector3d force_on_a_W = Eigen::Vector3d::Zero();  ///< normal + friction on a [N], in W
+  Eigen::Vector3d force_on_a_W = Eigen::Vector3d::Zero();      ///< normal + friction on a [N], in W
   /// Contact points that penetrate or carried an impulse (speculative points within Bullet's
   /// contact margin that did neither are left out).
   int num_points = 0;
@@ -112,14 +112,14 @@ struct BodyGeometry {
 
 /// One contact point of the last step: where, and the force on body 0 of its pair.
 struct ContactPoint {
-  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();        ///< on body 1's surface [m]
-  Eigen::Vector3d force_W = Eigen::Vector3d::Zero();    ///< normal + friction on body 0 [N]
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();      ///< on body 1's surface [m]
+  Eigen::Vector3d force_W = Eigen::Vector3d::Zero();  ///< normal + friction on body 0 [N]
 };
 
 /// Something that happened in a World, for recordings: a grasp made or released.
 struct WorldEvent {
   double time_s = 0.0;
-  std::string text;
+  std::string_view text;  ///< owned by the World
 };
 
 /// Parameters of a rectangular cloth patch (a carpet runner) in the plane of its corners.
@@ -192,8 +192,15 @@ class World {
   void set_body_velocity(BodyHandle body, const Eigen::Vector3d& v_W, const Eigen::Vector3d& w_W);
   void set_body_material(BodyHandle body, const ContactMaterial& material);
 
-  /// Welds `body` to `link` of `robot` at their current relative pose (a fixed constraint).
+  /// Welds `body` to `link` of `robot` at their current relative pose (a fixed constraint):
+  /// prepare_grasp() then engage().
   GraspHandle make_grasp(MultiBodyHandle robot, int link, BodyHandle body);
+  /// A grasp of `body` by `link` of `robot`, made ready but not holding: everything it needs is
+  /// allocated now, so that engage() and release() during a run allocate nothing.
+  GraspHandle prepare_grasp(MultiBodyHandle robot, int link, BodyHandle body);
+  /// Welds the grasp's body to its link at their current relative pose. Engaging a held grasp is
+  /// harmless; a released grasp may be engaged again.
+  void engage(GraspHandle grasp);
   /// Removes the weld; the body falls free from the next step on. Releasing twice is harmless.
   void release(GraspHandle grasp);
   bool is_held(GraspHandle grasp) const;
