@@ -49,6 +49,8 @@ struct BoxCarryConfig {
   double box_mass_kg = 0.0;
   double box_forward_m = 0.0;
   double box_down_m = 0.0;
+  double box_side_m = 0.0;
+  double gap_m = 0.0;
   double box_friction = 0.0;
   double reach_s = 0.0;
   double close_s = 0.0;
@@ -92,8 +94,10 @@ ParamBinding<BoxCarryConfig> make_binding() {
   b.real("box.height_m", &C::box_height_m, 0.15, ParamRange::closed(0.05, 0.5), "m",
          "box size along z of W");
   b.real("box.mass_kg", &C::box_mass_kg, 2.0, {0.0, 20.0, true, true}, "kg", "box mass");
-  b.real("box.forward_m", &C::box_forward_m, 0.15, ParamRange::closed(-0.3, 0.6), "m",
+  b.real("box.forward_m", &C::box_forward_m, 0.10, ParamRange::closed(-0.3, 0.6), "m",
          "box centre ahead (x of W) of the midpoint of the hands' start positions");
+  b.real("box.side_m", &C::box_side_m, -0.1, ParamRange::closed(-0.4, 0.4), "m",
+         "box centre this far along y of W from the midpoint of the hands' start positions");
   b.real("box.down_m", &C::box_down_m, 0.0, ParamRange::closed(-0.3, 0.4), "m",
          "box centre below the midpoint of the hands' start positions");
   b.real("box.friction", &C::box_friction, 0.6, ParamRange::closed(0.0, 2.0), "",
@@ -112,16 +116,18 @@ ParamBinding<BoxCarryConfig> make_binding() {
          "after the demonstration: the box is released and rests on the table");
   b.real("grasp.clearance_m", &C::clearance_m, 0.04, ParamRange::closed(0.0, 0.2), "m",
          "hands approach this far outside the box's sides before closing in");
-  b.real("grasp.tolerance_m", &C::grasp_tolerance_m, 0.02, positive, "m",
+  b.real("grasp.gap_m", &C::gap_m, 0.002, ParamRange::closed(-0.02, 0.05), "m",
+         "the hands' faces stop this far from the box's sides (negative: they press in)");
+  b.real("grasp.tolerance_m", &C::grasp_tolerance_m, 0.03, positive, "m",
          "a hand is at the box when its TCP is this close to its grasp point");
-  b.real("demo.lift_m", &C::lift_m, 0.12, ParamRange::closed(0.0, 0.4), "m",
+  b.real("demo.lift_m", &C::lift_m, 0.05, ParamRange::closed(0.0, 0.4), "m",
          "the first (right) arm's demonstration lifts the box this much");
-  b.real("demo.height_offset_m", &C::height_offset_m, 0.06, ParamRange::closed(-0.2, 0.2), "m",
+  b.real("demo.height_offset_m", &C::height_offset_m, 0.12, ParamRange::closed(-0.2, 0.2), "m",
          "the second (left) arm's demonstration lifts this much higher (back to level when it "
          "sets the box down)");
   b.real("carry.x_m", &C::carry_x_m, 0.0, ParamRange::closed(-0.6, 0.6), "m",
          "carry along x of W");
-  b.real("carry.y_m", &C::carry_y_m, 0.4, ParamRange::closed(-0.6, 0.6), "m",
+  b.real("carry.y_m", &C::carry_y_m, 0.2, ParamRange::closed(-0.6, 0.6), "m",
          "carry along y of W (sideways)");
   b.integer("dmp.kernels", &C::kernels, 60, ParamRange::closed(2, 400),
             "Gaussian kernels per DMP DOF");
@@ -138,7 +144,7 @@ ParamBinding<BoxCarryConfig> make_binding() {
          "m/N", "ILC learning gain L on the spring force (P3 eq 9)");
   b.integer("ilc.delay_samples", &C::ilc_delay, 1, ParamRange::closed(0, 100),
             "ILC lead d in grid points of the error used for learning");
-  b.include(&C::impedance, impedance_binding("impedance", {1000.0, 1000.0, 20.0, 80.0, 2.0}));
+  b.include(&C::impedance, impedance_binding("impedance", {1000.0, 1000.0, 100.0, 80.0, 2.0}));
   b.include(&C::channel, channel_binding());
   b.real("goal.tilt_deg", &C::goal_tilt_deg, 1.0, positive, "deg",
          "goal: the box's tilt at the end of the carry, last epoch, is at most this");
@@ -329,13 +335,19 @@ class BoxCarryHooks final : public EpisodeHooks {
       col_[a][0] = trace.add_column(p + "_tcp_x_m");
       col_[a][1] = trace.add_column(p + "_tcp_y_m");
       col_[a][2] = trace.add_column(p + "_tcp_z_m");
-      col_[a][3] = trace.add_column(p + "_desired_z_m");
-      col_[a][4] = trace.add_column(p + "_spring_force_n");
-      col_[a][5] = trace.add_column(p + "_coupling_m");
+      col_[a][3] = trace.add_column(p + "_desired_x_m");
+      col_[a][4] = trace.add_column(p + "_desired_y_m");
+      col_[a][5] = trace.add_column(p + "_desired_z_m");
+      col_[a][6] = trace.add_column(p + "_spring_force_n");
+      col_[a][7] = trace.add_column(p + "_coupling_m");
     }
     col_epoch_ = trace.add_column("epoch");
     col_tilt_ = trace.add_column("tilt_deg");
+    col_box_x_ = trace.add_column("box_x_m");
+    col_box_y_ = trace.add_column("box_y_m");
     col_box_z_ = trace.add_column("box_z_m");
+    col_roll_ = trace.add_column("box_roll_deg");
+    col_pitch_ = trace.add_column("box_pitch_deg");
     col_squeeze_ = trace.add_column("internal_force_n");
     col_held_ = trace.add_column("held");
   }
@@ -392,7 +404,7 @@ class BoxCarryHooks final : public EpisodeHooks {
     if (held_ && t >= timeline_.lift_at_s && t <= timeline_.settled_s) {
       max_tilt_deg_ = std::max(max_tilt_deg_, tilt);
     }
-    if (std::isnan(tilt_at_settled_) && t >= timeline_.settled_s) {
+    if (held_ && std::isnan(tilt_at_settled_) && t >= timeline_.settled_s) {
       tilt_at_settled_ = tilt;
       height_diff_at_settled_ = std::abs(arm_[1]->tcp_W().z() - arm_[0]->tcp_W().z());
     }
@@ -402,13 +414,20 @@ class BoxCarryHooks final : public EpisodeHooks {
         trace_.set(col_[a][0], arm.tcp_W().x());
         trace_.set(col_[a][1], arm.tcp_W().y());
         trace_.set(col_[a][2], arm.tcp_W().z());
-        trace_.set(col_[a][3], arm.desired_W().z());
-        trace_.set(col_[a][4], arm.spring_force_n());
-        trace_.set(col_[a][5], arm.coupling());
+        trace_.set(col_[a][3], arm.desired_W().x());
+        trace_.set(col_[a][4], arm.desired_W().y());
+        trace_.set(col_[a][5], arm.desired_W().z());
+        trace_.set(col_[a][6], arm.spring_force_n());
+        trace_.set(col_[a][7], arm.coupling());
       }
       trace_.set(col_epoch_, epoch_);
       trace_.set(col_tilt_, tilt);
+      const Eigen::Matrix3d& R = X_WBox.linear();
+      trace_.set(col_box_x_, X_WBox.translation().x());
+      trace_.set(col_box_y_, X_WBox.translation().y());
       trace_.set(col_box_z_, X_WBox.translation().z());
+      trace_.set(col_roll_, std::atan2(R(2, 1), R(2, 2)) * 180.0 / std::numbers::pi);
+      trace_.set(col_pitch_, -std::asin(std::clamp(R(2, 0), -1.0, 1.0)) * 180.0 / std::numbers::pi);
       trace_.set(col_squeeze_, squeeze);
       trace_.set(col_held_, held_ ? 1.0 : 0.0);
     }
@@ -449,10 +468,14 @@ class BoxCarryHooks final : public EpisodeHooks {
   bool held_ = false;
   bool released_ = false;
   int epoch_ = 0;
-  int col_[2][6];
+  int col_[2][8];
   int col_epoch_;
   int col_tilt_;
+  int col_box_x_;
+  int col_box_y_;
   int col_box_z_;
+  int col_roll_;
+  int col_pitch_;
   int col_squeeze_;
   int col_held_;
   double max_tilt_deg_ = 0.0;
@@ -460,6 +483,16 @@ class BoxCarryHooks final : public EpisodeHooks {
   double tilt_at_settled_ = 0.0;
   double height_diff_at_settled_ = 0.0;
 };
+
+// Half the extent along y of W of ARMAR-III's hand collider (a 0.08 x 0.04 x 0.14 m box centred
+// 0.07 m below the hand frame along its z, the TCP 0.13 m below) oriented as R_WT, measured from
+// the TCP: the distance from the TCP to the hand's face towards +y or -y.
+double hand_half_extent_y_m(const Eigen::Matrix3d& R_WT) {
+  const Eigen::Vector3d half(0.04, 0.02, 0.07);
+  const Eigen::Vector3d centre_from_tcp_T(0.0, 0.0, 0.06);
+  const double centre_y = std::abs(R_WT.row(1).dot(centre_from_tcp_T));
+  return centre_y + R_WT.row(1).cwiseAbs().dot(half);
+}
 
 // ARMAR-III's start configuration: elbows bent, arms slightly out (as tests/tasks/bullet_arms).
 Eigen::VectorXd start_configuration(const RobotModel& model) {
@@ -517,14 +550,15 @@ class BoxCarryTask final : public Task {
     }
     const Eigen::Vector3d middle =
         0.5 * (X_WTcp0[0].translation() + X_WTcp0[1].translation()) +
-        Eigen::Vector3d(c.box_forward_m, 0.0, -c.box_down_m);
-    // Arm 0 is the right arm (at -y), arm 1 the left. A hand's TCP sits in its 4 cm thick
-    // hand's middle: the grasp point is half a hand out from the box's side.
-    const double half_hand_m = 0.02;
+        Eigen::Vector3d(c.box_forward_m, c.box_side_m, -c.box_down_m);
+    // Arm 0 is the right arm (at -y), arm 1 the left. A hand's TCP sits inside its hand: the
+    // grasp point is the hand's half extent along y of W (at the start orientation, which the
+    // controllers hold) out from the box's side, plus the gap.
     const Eigen::Vector3d outward[2] = {-Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitY()};
     Eigen::Vector3d grasp_point[2];
     for (int a = 0; a < 2; ++a) {
-      grasp_point[a] = middle + (0.5 * c.box_width_m + half_hand_m) * outward[a];
+      const double half_hand_m = hand_half_extent_y_m(X_WTcp0[a].linear());
+      grasp_point[a] = middle + (0.5 * c.box_width_m + half_hand_m + c.gap_m) * outward[a];
     }
     const double table_top_z_m = middle.z() - 0.5 * c.box_height_m;
     const Eigen::Vector3d target = middle + Eigen::Vector3d(c.carry_x_m, c.carry_y_m, 0.0);
