@@ -249,7 +249,9 @@ class CarryController final : public ArmController {
 
   // A new epoch: the DMP from its start; the learned feed-forward stays.
   void begin_epoch() {
-    state_ = dmp_.initial_state();
+    state_.y = dmp_.start();
+    state_.z.setZero();
+    state_.x = 1.0;
     spring_force_n_ = 0.0;
     coupling_ = 0.0;
   }
@@ -263,7 +265,9 @@ class CarryController final : public ArmController {
     F_env_W_ = o.F_env_W.head<3>();
     spring_force_n_ = 0.0;
     const bool coupled = kind_ != BoxController::kUncoupled;
-    if (coupled && peer != nullptr) {
+    // A message sent before this epoch began comes from the previous epoch's world.
+    const double epoch_start_s = o.time_s - static_cast<double>(o.window_tick) * dt_s_;
+    if (coupled && peer != nullptr && peer->sent_time_s >= epoch_start_s - 1e-9) {
       // The message is latency old: with prediction, the peer's height now is extrapolated
       // with the velocity it sent.
       const double age_s = c_.predict_peer ? o.time_s - peer->sent_time_s : 0.0;
@@ -322,13 +326,59 @@ double tilt_deg(const Eigen::Isometry3d& X_WBox) {
   return std::acos(cosine) * 180.0 / std::numbers::pi;
 }
 
+// The worlds of all epochs, built before the loop (so that nothing allocates in it), stepped one
+// after the other: epoch e runs in a fresh world e.
+class EpochWorlds final : public EpisodeWorld {
+ public:
+  explicit EpochWorlds(std::vector<std::unique_ptr<BulletArmsWorld>> worlds)
+      : worlds_(std::move(worlds)) {}
+  Plant plant() const override { return Plant::kBullet; }
+  int arms() const override { return current().arms(); }
+  void observe(int arm, ArmObservation& observation) override {
+    current().observe(arm, observation);
+  }
+  void command(int arm, const ArmCommand& command) override { current().command(arm, command); }
+  void step() override { current().step(); }
+  const Status& status() const override { return current().status(); }
+  // The first epoch's world: a recording shows the first epoch.
+  const World* bullet_world() const override { return worlds_.front()->bullet_world(); }
+
+  BulletArmsWorld& current() { return *worlds_[static_cast<std::size_t>(epoch_)]; }
+  const BulletArmsWorld& current() const { return *worlds_[static_cast<std::size_t>(epoch_)]; }
+  int epoch() const { return epoch_; }
+  int epochs() const { return static_cast<int>(worlds_.size()); }
+  // Moves on to the next epoch's world; false after the last.
+  bool next() {
+    if (epoch_ + 1 >= epochs()) return false;
+    ++epoch_;
+    return true;
+  }
+
+ private:
+  std::vector<std::unique_ptr<BulletArmsWorld>> worlds_;
+  int epoch_ = 0;
+};
+
 // One epoch's grasp, trace and metrics. The grasp is made at the first tick after the hands
 // closed in on the box at which both TCPs are within tolerance of their grasp points, and
 // released when the box is set down.
 class BoxCarryHooks final : public EpisodeHooks {
  public:
-  BoxCarryHooks(TraceRecorder& trace, const BoxCarryConfig& c)
-      : trace_(trace), c_(c), timeline_(c) {
+  BoxCarryHooks(TraceRecorder& trace, const BoxCarryConfig& c, double dt_s, EpochWorlds& worlds,
+                CarryController& right, CarryController& left, const Eigen::Vector3d& grasp_right,
+                const Eigen::Vector3d& grasp_left, const Eigen::Vector3d& target,
+                double table_top_z_m)
+      : trace_(trace),
+        c_(c),
+        timeline_(c),
+        dt_s_(dt_s),
+        worlds_(worlds),
+        arm_{&right, &left},
+        grasp_point_{grasp_right, grasp_left},
+        target_(target),
+        table_top_z_m_(table_top_z_m),
+        cycles_(worlds.epochs(), {"tilt_deg", "max_tilt_deg", "height_diff_m", "internal_force_n",
+                                  "box_target_error_m", "box_dropped", "grasped"}) {
     const char* names[2] = {"right", "left"};
     for (int a = 0; a < 2; ++a) {
       const std::string p = names[a];
@@ -352,16 +402,11 @@ class BoxCarryHooks final : public EpisodeHooks {
     col_held_ = trace.add_column("held");
   }
 
-  // Before each epoch's episode: its world, controllers and the hands' grasp points.
-  void begin_epoch(int epoch, BulletArmsWorld& world, const CarryController& right,
-                   const CarryController& left, const Eigen::Vector3d& grasp_right,
-                   const Eigen::Vector3d& grasp_left) {
-    epoch_ = epoch;
-    world_ = &world;
-    arm_[0] = &right;
-    arm_[1] = &left;
-    grasp_point_[0] = grasp_right;
-    grasp_point_[1] = grasp_left;
+  // Before each epoch: its world and the controllers from the start.
+  void begin_epoch() {
+    epoch_ = worlds_.epoch();
+    world_ = &worlds_.current();
+    for (CarryController* arm : arm_) arm->begin_epoch();
     grasps_[0] = grasps_[1] = GraspHandle{};
     held_ = false;
     released_ = false;
@@ -369,16 +414,16 @@ class BoxCarryHooks final : public EpisodeHooks {
     squeeze_.clear();
     tilt_at_settled_ = std::numeric_limits<double>::quiet_NaN();
     height_diff_at_settled_ = std::numeric_limits<double>::quiet_NaN();
-    robot_ = world.scene().robot("armar");
-    box_ = world.scene().body("box");
-    const MultiBody& mb = world.scene().world().multibody(robot_);
+    robot_ = world_->scene().robot("armar");
+    box_ = world_->scene().body("box");
+    const MultiBody& mb = world_->scene().world().multibody(robot_);
     hand_link_[0] = mb.link_index("right_hand");
     hand_link_[1] = mb.link_index("left_hand");
   }
 
   Status after_tick(const ArmObservation& first_arm, bool recording) override {
     World& w = world_->scene().world();
-    const double t = first_arm.time_s;
+    const double t = static_cast<double>(first_arm.window_tick) * dt_s_;
     if (!held_ && !released_ && t >= timeline_.closed_s && t < timeline_.lift_at_s + c_.lift_s) {
       bool at_box = true;
       for (int a = 0; a < 2; ++a) {
@@ -434,8 +479,20 @@ class BoxCarryHooks final : public EpisodeHooks {
     return Status::ok();
   }
 
-  // After the episode: this epoch's metrics. `target` is where the box's centre should end.
-  void fill(MetricSet& m, const Eigen::Vector3d& target, double table_top_z_m) {
+  // The epoch ended: its metrics, ILC learns, the next epoch's world.
+  void end_window(int window) override {
+    fill(cycles_[window]);
+    for (CarryController* arm : arm_) arm->end_epoch();
+    if (worlds_.next()) begin_epoch();
+  }
+
+  std::vector<MetricSet> cycles(int windows) { return cycles_.take(windows); }
+
+ private:
+  // This epoch's metrics: the box's centre should end at target_.
+  void fill(MetricSet& m) {
+    const Eigen::Vector3d& target = target_;
+    const double table_top_z_m = table_top_z_m_;
     World& w = world_->scene().world();
     for (int a = 0; a < 2; ++a) {
       if (held_) w.release(grasps_[a]);
@@ -454,13 +511,17 @@ class BoxCarryHooks final : public EpisodeHooks {
     m.set("grasped", released_ ? 1.0 : 0.0);
   }
 
- private:
   TraceRecorder& trace_;
   const BoxCarryConfig& c_;
   Timeline timeline_;
+  double dt_s_;
+  EpochWorlds& worlds_;
   BulletArmsWorld* world_ = nullptr;
-  const CarryController* arm_[2] = {nullptr, nullptr};
+  CarryController* arm_[2];
   Eigen::Vector3d grasp_point_[2];
+  Eigen::Vector3d target_;
+  double table_top_z_m_;
+  WindowMetrics cycles_;
   MultiBodyHandle robot_;
   BodyHandle box_;
   int hand_link_[2] = {0, 0};
@@ -576,49 +637,37 @@ class BoxCarryTask final : public Task {
       arms.push_back(std::make_unique<CarryController>(c, kind, std::move(fit.dmp),
                                                        X_WTcp0[a].linear(), dt_s));
     }
-    BoxCarryHooks hooks(context.trace, c);
+    std::vector<std::unique_ptr<BulletArmsWorld>> epoch_worlds;
+    for (int epoch = 0; epoch < c.epochs; ++epoch) {
+      auto world = std::make_unique<BulletArmsWorld>(
+          build_scene(scene_spec(c, middle, table_top_z_m, true), *context.assets), arm_specs());
+      for (int a = 0; a < 2; ++a) world->set_robot_configuration(a, q0);
+      epoch_worlds.push_back(std::move(world));
+    }
+    EpochWorlds worlds(std::move(epoch_worlds));
+    BoxCarryHooks hooks(context.trace, c, dt_s, worlds, *arms[0], *arms[1], grasp_point[0],
+                        grasp_point[1], target, table_top_z_m);
+    hooks.begin_epoch();
     ArmController* const controllers[] = {arms[0].get(), arms[1].get()};
+    // One loop over all epochs, an epoch a window.
+    clock.ticks_per_window = clock.ticks;
+    clock.ticks *= c.epochs;
 
     TaskResult result;
     result.plant = Plant::kBullet;
-    const ProgressFn outer = context.progress;
-    int epoch = 0;
-    TaskContext epoch_context = context;
-    if (outer) {
-      epoch_context.progress = [&outer, &epoch, &c](double fraction) {
-        outer((epoch + fraction) / c.epochs);
-      };
-    }
+    const EpisodeStats stats =
+        run_episode(clock, worlds, controllers, c.channel, PeerTopology::pair(), hooks, context);
+    result.take(stats);
+    result.cycles = hooks.cycles(stats.windows);
     int converged_at = c.epochs + 1;
     bool ever_dropped = false;
-    for (epoch = 0; epoch < c.epochs; ++epoch) {
-      BulletArmsWorld world(
-          build_scene(scene_spec(c, middle, table_top_z_m, true), *context.assets), arm_specs());
-      for (int a = 0; a < 2; ++a) {
-        world.set_robot_configuration(a, q0);
-        arms[static_cast<std::size_t>(a)]->begin_epoch();
+    for (std::size_t e = 0; e < result.cycles.size(); ++e) {
+      const MetricSet& m = result.cycles[e];
+      if (converged_at > c.epochs && m.get("tilt_deg") <= c.goal_tilt_deg) {
+        converged_at = static_cast<int>(e) + 1;
       }
-      hooks.begin_epoch(epoch, world, *arms[0], *arms[1], grasp_point[0], grasp_point[1]);
-      // Only the last epoch's recording is kept.
-      epoch_context.record = epoch + 1 == c.epochs ? context.record : nullptr;
-      EpisodeStats stats = run_episode(clock, world, controllers, c.channel, PeerTopology::pair(),
-                                       hooks, epoch_context);
-      const double sim_time_s = result.sim_time_s;
-      const std::int64_t ticks = result.control_ticks;
-      const std::int64_t steps = result.physics_steps;
-      result.take(stats);
-      result.sim_time_s += sim_time_s;
-      result.control_ticks += ticks;
-      result.physics_steps += steps;
-      MetricSet m;
-      hooks.fill(m, target, table_top_z_m);
-      for (auto& arm : arms) arm->end_epoch();
-      if (converged_at > c.epochs && m.get("tilt_deg") <= c.goal_tilt_deg) converged_at = epoch + 1;
       ever_dropped = ever_dropped || m.get("box_dropped") > 0.0;
-      result.cycles.push_back(m);
-      if (!result.status.is_ok()) break;
     }
-    if (outer) outer(1.0);
     if (!result.cycles.empty()) result.metrics = result.cycles.back();
     result.metrics.set("epochs_to_converge", static_cast<double>(converged_at));
     result.metrics.set("box_dropped_any_epoch", ever_dropped ? 1.0 : 0.0);
