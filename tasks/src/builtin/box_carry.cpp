@@ -11,9 +11,9 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <numbers>
-#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -125,8 +125,7 @@ ParamBinding<BoxCarryConfig> make_binding() {
   b.real("demo.height_offset_m", &C::height_offset_m, 0.12, ParamRange::closed(-0.2, 0.2), "m",
          "the second (left) arm's demonstration lifts this much higher (back to level when it "
          "sets the box down)");
-  b.real("carry.x_m", &C::carry_x_m, 0.0, ParamRange::closed(-0.6, 0.6), "m",
-         "carry along x of W");
+  b.real("carry.x_m", &C::carry_x_m, 0.0, ParamRange::closed(-0.6, 0.6), "m", "carry along x of W");
   b.real("carry.y_m", &C::carry_y_m, 0.2, ParamRange::closed(-0.6, 0.6), "m",
          "carry along y of W (sideways)");
   b.integer("dmp.kernels", &C::kernels, 60, ParamRange::closed(2, 400),
@@ -156,11 +155,11 @@ ParamBinding<BoxCarryConfig> make_binding() {
 
 // The timeline of the demonstrations and of an episode [s from the start].
 struct Timeline {
-  double closed_s = 0.0;    // hands at the box's sides
-  double lift_at_s = 0.0;   // lift begins
-  double carried_s = 0.0;   // carry done
-  double settled_s = 0.0;   // carry hold done: tilt and height difference are measured here
-  double lowered_s = 0.0;   // box set down: released
+  double closed_s = 0.0;   // hands at the box's sides
+  double lift_at_s = 0.0;  // lift begins
+  double carried_s = 0.0;  // carry done
+  double settled_s = 0.0;  // carry hold done: tilt and height difference are measured here
+  double lowered_s = 0.0;  // box set down: released
   double end_s = 0.0;
 
   explicit Timeline(const BoxCarryConfig& c) {
@@ -600,18 +599,17 @@ class BoxCarryTask final : public Task {
     Eigen::Isometry3d X_WTcp0[2];
     Eigen::VectorXd q0;
     {
-      BulletArmsWorld probe(build_scene(scene_spec(c, Eigen::Vector3d::Zero(), 0.0, false),
-                                        *context.assets),
-                            arm_specs());
+      BulletArmsWorld probe(
+          build_scene(scene_spec(c, Eigen::Vector3d::Zero(), 0.0, false), *context.assets),
+          arm_specs());
       q0 = start_configuration(*probe.scene().robot_model("armar"));
       for (int a = 0; a < 2; ++a) {
         probe.set_robot_configuration(a, q0);
         X_WTcp0[a] = probe.tcp_pose(a);
       }
     }
-    const Eigen::Vector3d middle =
-        0.5 * (X_WTcp0[0].translation() + X_WTcp0[1].translation()) +
-        Eigen::Vector3d(c.box_forward_m, c.box_side_m, -c.box_down_m);
+    const Eigen::Vector3d middle = 0.5 * (X_WTcp0[0].translation() + X_WTcp0[1].translation()) +
+                                   Eigen::Vector3d(c.box_forward_m, c.box_side_m, -c.box_down_m);
     // Arm 0 is the right arm (at -y), arm 1 the left. A hand's TCP sits inside its hand: the
     // grasp point is the hand's half extent along y of W (at the start orientation, which the
     // controllers hold) out from the box's side, plus the gap.
@@ -629,11 +627,11 @@ class BoxCarryTask final : public Task {
     dmp_params.amplitude_scaling = false;
     std::vector<std::unique_ptr<CarryController>> arms;
     for (int a = 0; a < 2; ++a) {
-      DiscreteDmpFit fit = fit_discrete_dmp(
-          dmp_params,
-          demonstration(c, timeline, X_WTcp0[a].translation(), grasp_point[a], outward[a],
-                        a == 1 ? c.height_offset_m : 0.0, dt_s),
-          dt_s);
+      DiscreteDmpFit fit =
+          fit_discrete_dmp(dmp_params,
+                           demonstration(c, timeline, X_WTcp0[a].translation(), grasp_point[a],
+                                         outward[a], a == 1 ? c.height_offset_m : 0.0, dt_s),
+                           dt_s);
       arms.push_back(std::make_unique<CarryController>(c, kind, std::move(fit.dmp),
                                                        X_WTcp0[a].linear(), dt_s));
     }
@@ -703,10 +701,10 @@ class BoxCarryTask final : public Task {
       ContactMaterial material;
       material.friction = c.box_friction;
       // The table covers the box's start and its target, in front of the robot.
-      const Eigen::Vector3d lo = box_centre.cwiseMin(box_centre + Eigen::Vector3d(
-                                                                      c.carry_x_m, c.carry_y_m, 0));
-      const Eigen::Vector3d hi = box_centre.cwiseMax(box_centre + Eigen::Vector3d(
-                                                                      c.carry_x_m, c.carry_y_m, 0));
+      const Eigen::Vector3d lo =
+          box_centre.cwiseMin(box_centre + Eigen::Vector3d(c.carry_x_m, c.carry_y_m, 0));
+      const Eigen::Vector3d hi =
+          box_centre.cwiseMax(box_centre + Eigen::Vector3d(c.carry_x_m, c.carry_y_m, 0));
       BodySpec table;
       table.name = "table";
       table.size_m = Eigen::Vector3d(hi.x() - lo.x() + c.box_depth_m,
