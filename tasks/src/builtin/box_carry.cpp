@@ -7,7 +7,17 @@
 // term over epochs as a feed-forward on the phase (P3 eq 10: current-iteration ILC whose
 // feedback is the spring term). The world is rebuilt every epoch; what was learned stays in the
 // controllers. The task's hooks weld the box to both hands once they are at its sides and
-// release it after it is set down.
+// release it after it is set down. All epochs run in one episode loop, an epoch a window, each in
+// its own world built before the loop.
+//
+// Metrics per epoch (`cycles`; the run's metrics are the last epoch's): `tilt_deg`, the angle
+// between the box's z axis and W's z at the end of the hold after the carry (the box lifted and
+// carried, Fig 2.2's "final position"), `max_tilt_deg` over lift, carry and hold, `height_diff_m`
+// between the TCPs then, `internal_force_n`, the mean over lift, carry and hold of the squeeze
+// along the hand-to-hand axis from the two wrist readings (positive: pressing the box),
+// `box_target_error_m` and `box_dropped` (the box ends below the table top or further than
+// `goal.target_m` from its target), `grasped`. Run-level: `epochs_to_converge` (first epoch with
+// `tilt_deg` <= `goal.tilt_deg`, or epochs + 1) and `box_dropped_any_epoch`.
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
