@@ -20,6 +20,7 @@
 // `tilt_deg` <= `goal.tilt_deg`, or epochs + 1) and `box_dropped_any_epoch`.
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -339,8 +340,19 @@ double tilt_deg(const Eigen::Isometry3d& X_WBox) {
 // after the other: epoch e runs in a fresh world e.
 class EpochWorlds final : public EpisodeWorld {
  public:
+  // Each world's two hand grasps of the box are prepared here, before the loop, so that grasping
+  // and releasing during the run allocate nothing.
   explicit EpochWorlds(std::vector<std::unique_ptr<BulletArmsWorld>> worlds)
-      : worlds_(std::move(worlds)) {}
+      : worlds_(std::move(worlds)) {
+    for (const auto& epoch_world : worlds_) {
+      World& w = epoch_world->scene().world();
+      const MultiBodyHandle robot = epoch_world->scene().robot("armar");
+      const BodyHandle box = epoch_world->scene().body("box");
+      const MultiBody& mb = w.multibody(robot);
+      grasps_.push_back({w.prepare_grasp(robot, mb.link_index("right_hand"), box),
+                         w.prepare_grasp(robot, mb.link_index("left_hand"), box)});
+    }
+  }
   Plant plant() const override { return Plant::kBullet; }
   int arms() const override { return current().arms(); }
   void observe(int arm, ArmObservation& observation) override {
@@ -356,6 +368,10 @@ class EpochWorlds final : public EpisodeWorld {
   const BulletArmsWorld& current() const { return *worlds_[static_cast<std::size_t>(epoch_)]; }
   int epoch() const { return epoch_; }
   int epochs() const { return static_cast<int>(worlds_.size()); }
+  // The current world's prepared grasp of hand `arm` (0 right, 1 left).
+  GraspHandle grasp(int arm) const {
+    return grasps_[static_cast<std::size_t>(epoch_)][static_cast<std::size_t>(arm)];
+  }
   // Moves on to the next epoch's world; false after the last.
   bool next() {
     if (epoch_ + 1 >= epochs()) return false;
@@ -365,6 +381,7 @@ class EpochWorlds final : public EpisodeWorld {
 
  private:
   std::vector<std::unique_ptr<BulletArmsWorld>> worlds_;
+  std::vector<std::array<GraspHandle, 2>> grasps_;
   int epoch_ = 0;
 };
 
@@ -416,7 +433,8 @@ class BoxCarryHooks final : public EpisodeHooks {
     epoch_ = worlds_.epoch();
     world_ = &worlds_.current();
     for (CarryController* arm : arm_) arm->begin_epoch();
-    grasps_[0] = grasps_[1] = GraspHandle{};
+    grasps_[0] = worlds_.grasp(0);
+    grasps_[1] = worlds_.grasp(1);
     held_ = false;
     released_ = false;
     max_tilt_deg_ = 0.0;
@@ -439,7 +457,7 @@ class BoxCarryHooks final : public EpisodeHooks {
         at_box = at_box && (arm_[a]->tcp_W() - grasp_point_[a]).norm() <= c_.grasp_tolerance_m;
       }
       if (at_box) {
-        for (int a = 0; a < 2; ++a) grasps_[a] = w.make_grasp(robot_, hand_link_[a], box_);
+        for (int a = 0; a < 2; ++a) w.engage(grasps_[a]);
         held_ = true;
       }
     }
