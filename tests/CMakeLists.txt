@@ -117,6 +117,8 @@ if(TARGET tandem)
     set_tests_properties(report.${name} PROPERTIES LABELS report TIMEOUT 180)
   endfunction()
   tandem_add_report_test(lwr_pair lwr-pair left/lwr_pad --set record.contacts=true)
+  tandem_add_report_test(box_carry box-carry box --controller fb --set epochs=1
+                         --set record.contacts=true)
   tandem_add_report_test(moving_contact moving-contact none --controller fb+ff
                          --set duration_s=4 --set goal.force_rms_n=4)
   add_test(NAME report.compare_moving_contact
