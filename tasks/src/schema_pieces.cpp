@@ -1,6 +1,11 @@
 #include "tandem/tasks/schema_pieces.hpp"
 
+#include <cmath>
 #include <numbers>
+#include <string>
+
+#include "tandem/core/format.hpp"
+#include "tandem/core/input_error.hpp"
 
 namespace tandem {
 
@@ -23,6 +28,20 @@ ParamBinding<WorldConfig> world_binding(const WorldConfig& defaults, bool bullet
            "the scene recording keeps contact points and forces");
   }
   return b;
+}
+
+EpisodeClock WorldConfig::periodic_clock(double frequency_hz, int periods,
+                                         std::string_view what) const {
+  EpisodeClock c = clock();
+  const double period_s = 1.0 / frequency_hz;
+  const int samples_per_period = static_cast<int>(std::lround(period_s / c.control_dt_s()));
+  if (samples_per_period < 3) {
+    throw InputError("'control.rate_hz' must give at least 3 ticks per " + std::string(what) +
+                     ", got " + format_double(control_rate_hz));
+  }
+  c.ticks = static_cast<std::int64_t>(periods) * samples_per_period;
+  c.ticks_per_window = samples_per_period;
+  return c;
 }
 
 void ImpedanceConfig::apply(ArmCommand& command) const {

@@ -374,17 +374,10 @@ class CoachingTask final : public BoundTask<CoachingConfig> {
           std::to_string(c.periods) + "), got first period " + std::to_string(c.first_period) +
           " and " + std::to_string(c.coach_periods) + " periods");
     }
-    EpisodeClock clock = c.world.clock();
+    const EpisodeClock clock = c.world.periodic_clock(c.frequency_hz, c.periods, "wiping period");
     const double dt_s = clock.control_dt_s();
-    const double period_s = 1.0 / c.frequency_hz;
     const double omega = 2.0 * std::numbers::pi * c.frequency_hz;
-    const int samples_per_period = static_cast<int>(std::lround(period_s / dt_s));
-    if (samples_per_period < 3) {
-      throw InputError("'control.rate_hz' must give at least 3 ticks per wiping period, got " +
-                       format_double(c.world.control_rate_hz));
-    }
-    clock.ticks = static_cast<std::int64_t>(c.periods) * samples_per_period;
-    clock.ticks_per_window = samples_per_period;
+    const auto samples_per_period = static_cast<int>(clock.ticks_per_window);
 
     PeriodicDmpParams dmp_params;
     dmp_params.kernels = c.kernels;

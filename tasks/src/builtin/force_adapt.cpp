@@ -315,17 +315,10 @@ class ForceAdaptTask final : public BoundTask<ForceAdaptConfig> {
                         TaskContext& context) const override {
     ForceAdaptConfig c = config;
     c.slope = std::tan(c.slope_deg * std::numbers::pi / 180.0);
-    EpisodeClock clock = c.world.clock();
+    const EpisodeClock clock = c.world.periodic_clock(c.frequency_hz, c.periods, "wiping period");
     const double dt_s = clock.control_dt_s();
-    const double period_s = 1.0 / c.frequency_hz;
     const double omega = 2.0 * std::numbers::pi * c.frequency_hz;
-    const int samples_per_period = static_cast<int>(std::lround(period_s / dt_s));
-    if (samples_per_period < 3) {
-      throw InputError("'control.rate_hz' must give at least 3 ticks per wiping period, got " +
-                       format_double(c.world.control_rate_hz));
-    }
-    clock.ticks = static_cast<std::int64_t>(c.periods) * samples_per_period;
-    clock.ticks_per_window = samples_per_period;
+    const auto samples_per_period = static_cast<int>(clock.ticks_per_window);
 
     // A flat initial path that touches the surface at x = 0 with the desired force.
     const double start_m = c.surface_height_m(0.0) - c.force_n / c.stiffness_n_per_m;

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 
 #include "tandem/engine/ft_noise.hpp"
 #include "tandem/tasks/episode.hpp"
@@ -24,6 +25,10 @@ struct WorldConfig {
 
   /// EpisodeClock::from_rates(physics_dt_s, control_rate_hz).
   EpisodeClock clock() const { return EpisodeClock::from_rates(physics_dt_s, control_rate_hz); }
+  /// clock() for `periods` periods of a motion at `frequency_hz`, one window per period (the
+  /// period rounded to whole ticks). InputError naming control.rate_hz unless a period spans at
+  /// least 3 ticks (`what` names the period in the message: "wiping period").
+  EpisodeClock periodic_clock(double frequency_hz, int periods, std::string_view what) const;
 };
 
 /// `physics.dt_s`, `control.rate_hz` and, for Bullet worlds, `physics.solver_iterations`,
