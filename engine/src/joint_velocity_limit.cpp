@@ -10,6 +10,12 @@ namespace tandem::detail {
 namespace {
 // Impulse bound of a row [N m s | N s]: large enough never to bind (the limit is hard).
 constexpr double kMaxImpulse = 1e12;
+// A side's row is made only when the joint's rate, as the step predicts it before constraints,
+// is past this fraction of the limit towards that side. Further from the limit a row would carry
+// no impulse (only another constraint of the same step could push the rate that far), and each
+// row costs O(dofs) to set up: with every joint of a humanoid rowed each step, the rows were half
+// of the step's time.
+constexpr double kActivation = 0.5;
 }  // namespace
 
 JointVelocityLimit::JointVelocityLimit(btMultiBody* body, int link, double limit)
@@ -23,10 +29,15 @@ void JointVelocityLimit::createConstraintRows(btMultiBodyConstraintArray& constr
                                               btMultiBodyJacobianData& data,
                                               const btContactSolverInfo& info_global) {
   if (m_numDofsFinalized != m_jacSizeBoth) finalizeMultiDof();
+  const btScalar qdot = m_bodyA->getJointVel(m_linkA);
+  const bool near_lower = !(qdot > -kActivation * m_upperBound);  // NaN rows too
+  const bool near_upper = !(qdot < kActivation * m_upperBound);
+  if (!near_lower && !near_upper) return;
   const btVector3 unused(0, 0, 0);
   // Row 0 has the Jacobian +1 on the joint rate (body A), row 1 has -1 (body B, the same
   // multibody): the row's relative velocity is +qdot, then -qdot; both must stay >= -limit.
   for (int row = 0; row < getNumRows(); ++row) {
+    if ((row == 0 && !near_lower) || (row == 1 && !near_upper)) continue;
     btMultiBodySolverConstraint& c = constraint_rows.expandNonInitializing();
     c.m_orgConstraint = this;
     c.m_orgDofIndex = row;
