@@ -3,9 +3,12 @@
 #include <benchmark/benchmark.h>
 
 #include <random>
+#include <vector>
 
+#include "tandem/tasks/assets.hpp"
 #include "tandem/tasks/peer_channel.hpp"
 #include "tandem/tasks/runner.hpp"
+#include "tandem/tasks/scenario.hpp"
 #include "tandem/tasks/task_registry.hpp"
 
 namespace {
@@ -35,6 +38,36 @@ BENCHMARK(BM_ForceAdaptDiff)->Unit(benchmark::kMillisecond);
 
 void BM_CoachingForce(benchmark::State& state) { run_episode(state, "coaching", "coaching"); }
 BENCHMARK(BM_CoachingForce)->Unit(benchmark::kMillisecond);
+
+// Bullet tasks: one run at the defaults (box-carry: one epoch), with the real-time factor
+// (simulated over wall time) as a counter, the asset cache shared as `tandem compare` shares it.
+void run_bullet(benchmark::State& state, const char* task_name, const char* controller,
+                std::vector<tandem::ParamOverride> overrides) {
+  const tandem::TaskRegistry registry = tandem::make_builtin_registry();
+  const tandem::Task& task = registry.get(task_name);
+  const tandem::ParamSet params = tandem::resolve_params(task.describe(), overrides);
+  tandem::AssetCache assets;
+  tandem::RunSettings settings;
+  settings.assets = &assets;
+  double sim_s = 0.0;
+  std::int64_t steps = 0;
+  for (auto _ : state) {
+    const tandem::RunOutcome outcome = tandem::run_task(task, controller, params, 1, settings);
+    sim_s += outcome.result.sim_time_s;
+    steps += outcome.result.physics_steps;
+  }
+  state.counters["real_time_factor"] = benchmark::Counter(sim_s, benchmark::Counter::kIsRate);
+  state.counters["physics_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+}
+
+void BM_LwrPairCoupled(benchmark::State& state) { run_bullet(state, "lwr-pair", "coupled", {}); }
+BENCHMARK(BM_LwrPairCoupled)->Unit(benchmark::kMillisecond);
+
+void BM_BoxCarryEpochIlc(benchmark::State& state) {
+  run_bullet(state, "box-carry", "ilc", {tandem::parse_set_argument("epochs=1")});
+}
+BENCHMARK(BM_BoxCarryEpochIlc)->Unit(benchmark::kMillisecond);
 
 // One tick of a lossy, delayed channel: send, then receive.
 void BM_PeerChannelTick(benchmark::State& state) {
