@@ -28,11 +28,17 @@ int PeerChannelParams::latency_ticks() const {
 
 PeerChannel::PeerChannel(const PeerChannelParams& params) : params_(params) {
   params_.validate();
-  ring_.resize(static_cast<std::size_t>(params_.latency_ticks()) + 1);
+  lag_ = static_cast<std::size_t>(params_.latency_ticks());
+  ring_.resize(lag_ + 2);
 }
 
 void PeerChannel::send(const PeerMessage& message, std::mt19937_64& rng) {
   Slot& slot = ring_[head_];
+  // The last delivered message is about to be overwritten (its successor was dropped): keep it.
+  if (last_ == static_cast<std::ptrdiff_t>(head_)) {
+    held_ = slot.message;
+    last_ = kHeld;
+  }
   slot.message = message;
   // Draw only when drops are possible, so a loss-free channel leaves the rng untouched.
   slot.valid = true;
@@ -48,15 +54,14 @@ void PeerChannel::send(const PeerMessage& message, std::mt19937_64& rng) {
 }
 
 const PeerMessage* PeerChannel::receive() {
-  // After the send of tick n, head_ holds the message of tick n - latency (ring of latency + 1).
-  if (sent_ >= static_cast<std::int64_t>(ring_.size())) {
-    const Slot& slot = ring_[head_];
-    if (slot.valid) {
-      last_ = slot.message;
-      has_last_ = true;
-    }
+  // After the send of tick n the message of tick n - lag sits lag + 1 slots behind head_.
+  if (sent_ > static_cast<std::int64_t>(lag_)) {
+    const std::size_t back = lag_ + 1;
+    const std::size_t index = head_ >= back ? head_ - back : head_ + ring_.size() - back;
+    if (ring_[index].valid) last_ = static_cast<std::ptrdiff_t>(index);
   }
-  return has_last_ ? &last_ : nullptr;
+  if (last_ == kNone) return nullptr;
+  return last_ == kHeld ? &held_ : &ring_[static_cast<std::size_t>(last_)].message;
 }
 
 }  // namespace tandem

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "tandem/core/input_error.hpp"
 #include "tandem/primitives/coupling.hpp"
@@ -22,6 +23,41 @@ PeerMessage message_at(int tick) {
   m.sent_time_s = tick * 1e-3;
   m.p_WC_W.x() = tick;
   return m;
+}
+
+// Against the channel's definition written out plainly: at tick n the receiver gets the newest
+// message of a tick <= n - latency that was not dropped (nothing before the first), over
+// latencies 0-5 ticks and drop rates 0-0.9, with the drops the channel itself drew.
+TEST(PeerChannel, AgreesWithItsDefinitionOverLatenciesAndDropRates) {
+  for (int latency = 0; latency <= 5; ++latency) {
+    for (const double drop_rate : {0.0, 0.1, 0.5, 0.9}) {
+      std::mt19937_64 rng(static_cast<std::uint64_t>(17 + latency));
+      PeerChannel channel({latency * 1e-3, drop_rate, 1e-3});
+      std::vector<bool> delivered;  // per sent tick: not dropped
+      for (int tick = 0; tick < 300; ++tick) {
+        const std::int64_t dropped_before = channel.dropped();
+        channel.send(message_at(tick), rng);
+        delivered.push_back(channel.dropped() == dropped_before);
+        int expected = -1;
+        for (int k = tick - latency; k >= 0; --k) {
+          if (delivered[static_cast<std::size_t>(k)]) {
+            expected = k;
+            break;
+          }
+        }
+        const PeerMessage* got = channel.receive();
+        if (expected < 0) {
+          EXPECT_EQ(got, nullptr) << "latency " << latency << " drop " << drop_rate << " tick "
+                                  << tick;
+        } else {
+          ASSERT_NE(got, nullptr) << "latency " << latency << " drop " << drop_rate << " tick "
+                                  << tick;
+          EXPECT_EQ(got->p_WC_W.x(), expected)
+              << "latency " << latency << " drop " << drop_rate << " tick " << tick;
+        }
+      }
+    }
+  }
 }
 
 TEST(PeerChannel, DeliversEachMessageExactlyLatencyTicksLater) {

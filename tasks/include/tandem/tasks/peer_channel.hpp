@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstddef>
 #include <cstdint>
 #include <random>
 #include <vector>
@@ -60,12 +61,19 @@ class PeerChannel {
     bool valid = false;
   };
   PeerChannelParams params_;
-  std::vector<Slot> ring_;  // latency_ticks + 1 slots
-  std::size_t head_ = 0;    // slot written by the next send
+  // latency_ticks + 2 slots: the slot delivered at tick n is rewritten at tick n + 2, after the
+  // receive of tick n + 1, so the last delivered message is read in place and copied aside only
+  // when the next one was dropped.
+  std::vector<Slot> ring_;
+  std::size_t head_ = 0;  // slot written by the next send
+  std::size_t lag_ = 0;   // latency_ticks: the slot read lags the one written by this much
   std::int64_t sent_ = 0;
   std::int64_t dropped_ = 0;
-  PeerMessage last_;
-  bool has_last_ = false;
+  PeerMessage held_;  // the last delivered message, once its slot is reused
+  // Where the last delivered message is: a slot index, kHeld (held_) or kNone.
+  static constexpr std::ptrdiff_t kNone = -1;
+  static constexpr std::ptrdiff_t kHeld = -2;
+  std::ptrdiff_t last_ = kNone;
 };
 
 }  // namespace tandem
