@@ -59,6 +59,15 @@ TEST_F(CmdReportTest, AComparisonGetsOnePage) {
   EXPECT_NE(html.find("\"controller\":\"uncoupled\""), std::string::npos);
 }
 
+TEST_F(CmdReportTest, CompareRecordsEveryRunWhenAsked) {
+  ASSERT_EQ(run("compare lwr-pair --controllers coupled,uncoupled --record --quiet --out c").status,
+            0);
+  EXPECT_TRUE(fs::exists(dir_ / "c" / "coupled" / "seed-1" / "recording.json"));
+  EXPECT_TRUE(fs::exists(dir_ / "c" / "uncoupled" / "seed-1" / "recording.json"));
+  ASSERT_EQ(run("compare lwr-pair --controllers coupled --quiet --out d").status, 0);
+  EXPECT_FALSE(fs::exists(dir_ / "d" / "coupled" / "seed-1" / "recording.json"));
+}
+
 TEST_F(CmdReportTest, FoldersItCannotReadAreErrorsNamingThem) {
   fs::create_directories(dir_ / "empty");
   const Result empty = run("report empty");
