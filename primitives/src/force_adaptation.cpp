@@ -76,11 +76,8 @@ int checked_dof(const PeriodicDmp& dmp, const ForceAdaptationParams& params) {
 }  // namespace
 
 ForceAdaptation::ForceAdaptation(const PeriodicDmp& dmp, const ForceAdaptationParams& params)
-    : params_(params),
-      ilwr_(dmp.kernels(), 1, to_ilwr(params)),
-      weights_(dmp.weights()),
-      target_(Eigen::VectorXd::Zero(1)) {
-  ilwr_.weights().col(0) = weights_.col(checked_dof(dmp, params));
+    : params_(params), ilwr_(dmp.kernels(), 1, to_ilwr(params)), target_(Eigen::VectorXd::Zero(1)) {
+  ilwr_.weights().col(0) = dmp.weights().col(checked_dof(dmp, params));
 }
 
 double ForceAdaptation::acceleration_feedback(double desired_force_n,
@@ -141,9 +138,7 @@ void ForceAdaptation::step(PeriodicDmp& dmp, const PeriodicDmpState& state,
     ilwr_.update_with_error(activation.psi, r, target_);
   }
   // Other DOFs keep what the DMP has now (another learner, e.g. coaching, may adapt them).
-  weights_ = dmp.weights();
-  weights_.col(dof) = ilwr_.weights().col(0);
-  dmp.set_weights(weights_);
+  dmp.set_weights_column(dof, ilwr_.weights().col(0));
 }
 
 }  // namespace tandem

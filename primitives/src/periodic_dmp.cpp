@@ -110,6 +110,19 @@ void PeriodicDmp::set_weights(const Eigen::Ref<const Eigen::MatrixXd>& weights) 
   weights_doubled_.rightCols(weights_.rows()) = weights.transpose();
 }
 
+void PeriodicDmp::set_weights_column(int dof, const Eigen::Ref<const Eigen::VectorXd>& weights) {
+  if (dof < 0 || dof >= weights_.cols() || weights.size() != weights_.rows()) {
+    throw InputError("PeriodicDmp::set_weights_column: dof must be in [0, " +
+                     std::to_string(weights_.cols()) + ") with " + std::to_string(weights_.rows()) +
+                     " weights, got dof " + std::to_string(dof) + " with " +
+                     std::to_string(weights.size()));
+  }
+  const Eigen::Index n = weights_.rows();
+  weights_.col(dof) = weights;
+  weights_doubled_.row(dof).head(n) = weights.transpose();
+  weights_doubled_.row(dof).tail(n) = weights.transpose();
+}
+
 void PeriodicDmp::set_goal(const Eigen::Ref<const Eigen::VectorXd>& goal) {
   if (goal.size() != goal_.size()) {
     throw InputError("PeriodicDmp::set_goal: goal must have " + std::to_string(goal_.size()) +

@@ -43,7 +43,7 @@ std::vector<double> tilts(const RunOutcome& o) {
 
 std::string describe(const RunOutcome& o) {
   std::string s = o.result.status.to_string() + ", tilt per epoch:";
-  for (double t : tilts(o)) s += " " + std::to_string(t);
+  for (double t : tilts(o)) s.append(" ").append(std::to_string(t));
   return s;
 }
 
@@ -115,7 +115,7 @@ TEST(BoxCarry, IlcLevelsOtherBoxes) {
   for (const auto& [name, value] : std::vector<std::pair<std::string, std::string>>{
            {"box.width_m", "0.26"}, {"box.width_m", "0.38"}, {"box.mass_kg", "3.5"}}) {
     const RunOutcome o = run_box("ilc", {{name, value}});
-    SCOPED_TRACE(name + "=" + value);
+    SCOPED_TRACE(std::string(name).append("=").append(value));
     EXPECT_TRUE(o.result.status.is_ok()) << describe(o);
     EXPECT_LE(o.result.metrics.get("epochs_to_converge"), 8.0) << describe(o);
     EXPECT_EQ(o.result.metrics.get("box_dropped_any_epoch"), 0.0);

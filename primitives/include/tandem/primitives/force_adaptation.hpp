@@ -103,9 +103,8 @@ class ForceAdaptation {
 
  private:
   ForceAdaptationParams params_;
-  Ilwr ilwr_;                // one DOF: the adapted column of the DMP weights
-  Eigen::MatrixXd weights_;  // full N x D weights written into the DMP
-  Eigen::VectorXd target_;   // 1, ILWR target (velocity-resolved) or error e_j (Direct, Diff)
+  Ilwr ilwr_;               // one DOF: the adapted column of the DMP weights
+  Eigen::VectorXd target_;  // 1, ILWR target (velocity-resolved) or error e_j (Direct, Diff)
   bool started_ = false;
   double start_ = 0.0;         // y0
   double integral_ = 0.0;      // int k_p (F0 - F) dt

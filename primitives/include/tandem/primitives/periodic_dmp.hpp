@@ -77,6 +77,9 @@ class PeriodicDmp {
   /// Setters copy into the existing buffers (no allocation); they throw InputError on a size
   /// mismatch or a non-finite / negative value.
   void set_weights(const Eigen::Ref<const Eigen::MatrixXd>& weights);
+  /// The weights of one DOF (N kernels): the same as set_weights() with only that column
+  /// changed, in O(N). Throws InputError on a bad DOF or size.
+  void set_weights_column(int dof, const Eigen::Ref<const Eigen::VectorXd>& weights);
   void set_goal(const Eigen::Ref<const Eigen::VectorXd>& goal);
   void set_omega(double omega_rad_per_s);
   void set_amplitude(double amplitude);
