@@ -85,7 +85,7 @@ struct World::Grasp {
   int link = -1;
   BodyHandle body;
   std::unique_ptr<LinkWeldConstraint> constraint;
-  std::string grasp_text;    // the events, made once
+  std::string grasp_text;  // the events, made once
   std::string release_text;
   Eigen::Vector3d p_CPivot = Eigen::Vector3d::Zero();      // pivot in the link's COM frame
   Eigen::Matrix3d R_CFrame = Eigen::Matrix3d::Identity();  // constraint frame in the COM frame

@@ -195,9 +195,9 @@ std::string report_html(const fs::path& dir) {
       safe += c;
     }
   }
-  const std::string_view bundle(tandem_report_bundle_begin,
-                                static_cast<std::size_t>(tandem_report_bundle_end -
-                                                         tandem_report_bundle_begin));
+  const std::string_view bundle(
+      tandem_report_bundle_begin,
+      static_cast<std::size_t>(tandem_report_bundle_end - tandem_report_bundle_begin));
   std::string html;
   html.reserve(safe.size() + bundle.size() + 512);
   html += "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>tandem report: ";
@@ -216,8 +216,7 @@ void add_report_commands(CLI::App& app, int& /*exit_code*/) {
       "report", "Write DIR/report.html: plots, tables and the 3D replay of a run or a comparison");
   auto dir = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
-  report->add_option("dir", *dir, "The folder of a `tandem run` or a `tandem compare`")
-      ->required();
+  report->add_option("dir", *dir, "The folder of a `tandem run` or a `tandem compare`")->required();
   report->add_option("--out", *out, "The HTML file to write (default DIR/report.html)");
   report->callback([dir, out]() {
     const fs::path folder(*dir);

@@ -379,8 +379,8 @@ void add_run_commands(CLI::App& app, int& exit_code) {
       for (const std::uint64_t seed : seeds) {
         const std::string label = o.task + " " + controller + " seed " + std::to_string(seed);
         const std::filesystem::path run_dir = dir / controller / ("seed-" + std::to_string(seed));
-        RunSettings settings{progress.bar(label), run_dir / "trace.csv", trace_every,
-                             assets.get(), o.record};
+        RunSettings settings{progress.bar(label), run_dir / "trace.csv", trace_every, assets.get(),
+                             o.record};
         RunOutcome outcome = run_task(task, controller, params, seed, settings);
         progress.finished(label, outcome);
         write_run(run_dir, description, controller, seed, params, outcome);

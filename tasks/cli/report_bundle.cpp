@@ -8,7 +8,8 @@ __asm__(
     ".section .rodata\n"
     ".global tandem_report_bundle_begin\n"
     "tandem_report_bundle_begin:\n"
-    ".incbin \"" TANDEM_REPORT_BUNDLE "\"\n"
+    ".incbin \"" TANDEM_REPORT_BUNDLE
+    "\"\n"
     ".global tandem_report_bundle_end\n"
     "tandem_report_bundle_end:\n"
     ".byte 0\n"

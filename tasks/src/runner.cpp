@@ -98,12 +98,17 @@ RunOutcome run_task(const Task& task, std::string_view controller, const ParamSe
     assets = own_assets.get();
   }
   RecordingOptions record;
-  if (const ParamValue* rate = params.find("record.rate_hz")) record.rate_hz = std::get<double>(*rate);
+  if (const ParamValue* rate = params.find("record.rate_hz"))
+    record.rate_hz = std::get<double>(*rate);
   if (const ParamValue* contacts = params.find("record.contacts")) {
     record.contacts = std::get<bool>(*contacts);
   }
-  TaskContext context{streams, outcome.trace, settings.progress, assets,
-                      settings.record ? &record : nullptr, &outcome.recording_json};
+  TaskContext context{streams,
+                      outcome.trace,
+                      settings.progress,
+                      assets,
+                      settings.record ? &record : nullptr,
+                      &outcome.recording_json};
   const auto start = std::chrono::steady_clock::now();
   outcome.result = task.run(params, controller, context);
   const auto stop = std::chrono::steady_clock::now();

@@ -28,7 +28,8 @@ TEST(SceneRecording, ReadsBackAsTheWorldWas) {
   world.add_ground();
   const UrdfModel arm_model =
       load_urdf(std::filesystem::path(TANDEM_SOURCE_DIR) / "tests/engine/data/arm2.urdf");
-  const MultiBodyHandle arm = world.add_multibody(arm_model, translation(0.5, 0.0, 0.0), true, "arm");
+  const MultiBodyHandle arm =
+      world.add_multibody(arm_model, translation(0.5, 0.0, 0.0), true, "arm");
   const BodyHandle box =
       world.add_box("box", Eigen::Vector3d(0.2, 0.1, 0.05), 1.0, translation(0.0, 0.0, 0.3));
   world.add_sphere("ball", 0.05, 0.5, translation(-0.5, 0.0, 0.5));
@@ -100,10 +101,9 @@ TEST(SceneRecording, ReadsBackAsTheWorldWas) {
             << names[object] << " frame " << f;
       }
       // q and -q are the same rotation.
-      const Eigen::Vector4d read(poses[7 * object + 3].get<double>(),
-                                 poses[7 * object + 4].get<double>(),
-                                 poses[7 * object + 5].get<double>(),
-                                 poses[7 * object + 6].get<double>());
+      const Eigen::Vector4d read(
+          poses[7 * object + 3].get<double>(), poses[7 * object + 4].get<double>(),
+          poses[7 * object + 5].get<double>(), poses[7 * object + 6].get<double>());
       const Eigen::Vector4d world_q(q.x(), q.y(), q.z(), q.w());
       EXPECT_NEAR(std::abs(read.dot(world_q.normalized())), 1.0, kPrinted)
           << names[object] << " frame " << f;
@@ -134,7 +134,8 @@ TEST(SceneRecording, GraspsAreEventsAndABadRateIsAnError) {
   World world;
   const UrdfModel arm_model =
       load_urdf(std::filesystem::path(TANDEM_SOURCE_DIR) / "tests/engine/data/arm2.urdf");
-  const MultiBodyHandle arm = world.add_multibody(arm_model, Eigen::Isometry3d::Identity(), true, "arm");
+  const MultiBodyHandle arm =
+      world.add_multibody(arm_model, Eigen::Isometry3d::Identity(), true, "arm");
   const int hand = world.multibody(arm).link_index("hand");
   const BodyHandle box = world.add_box("box", Eigen::Vector3d(0.05, 0.05, 0.05), 0.5,
                                        world.multibody(arm).link_pose(hand));

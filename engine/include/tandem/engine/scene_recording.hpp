@@ -87,8 +87,8 @@ class SceneRecorder {
   std::vector<Object> objects_;
   std::vector<SoftBody> soft_;
   std::vector<double> times_;
-  std::vector<double> poses_;  // 7 per object per frame
-  std::vector<double> soft_nodes_;  // 3 per node of every soft body per frame
+  std::vector<double> poses_;                        // 7 per object per frame
+  std::vector<double> soft_nodes_;                   // 3 per node of every soft body per frame
   std::vector<std::vector<ContactPoint>> contacts_;  // per frame
   std::vector<ContactPoint> scratch_;
   double next_time_s_ = 0.0;

@@ -25,7 +25,7 @@ struct TaskResult {
   Status status;
   Plant plant = Plant::kAnalytic;  ///< What was simulated.
   MetricSet metrics;
-  std::vector<MetricSet> cycles;   ///< One entry per learning epoch or period.
+  std::vector<MetricSet> cycles;  ///< One entry per learning epoch or period.
   /// The few string results (a chosen grasp), metrics.json's `labels`.
   std::vector<std::pair<std::string, std::string>> labels;
   double sim_time_s = 0.0;         ///< Simulated time covered by the run.
