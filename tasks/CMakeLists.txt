@@ -2,9 +2,18 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(tomlplusplus 3 REQUIRED)
 
-# Every source of src/builtin/ is a task (registered by one line of src/builtin/tasks.inc).
-file(GLOB tandem_builtin_task_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/builtin/*.cpp)
-list(SORT tandem_builtin_task_sources)
+# The built-in tasks, in `tandem list` order: a name here is src/builtin/<name>.cpp defining
+# make_<name>_task(), and the one line that registers it (the generated tandem_builtin_tasks.inc
+# lists the factories for builtin_tasks.cpp).
+set(tandem_builtin_tasks moving_contact force_adapt coaching lwr_pair box_carry)
+set(tandem_builtin_task_sources)
+set(tandem_builtin_task_lines "")
+foreach(task IN LISTS tandem_builtin_tasks)
+  list(APPEND tandem_builtin_task_sources src/builtin/${task}.cpp)
+  string(APPEND tandem_builtin_task_lines "TANDEM_TASK(make_${task}_task)\n")
+endforeach()
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/tandem_builtin_tasks.inc
+     CONTENT "${tandem_builtin_task_lines}")
 
 add_library(tandem_tasks STATIC
   src/assets.cpp
@@ -65,8 +74,10 @@ find_program(TANDEM_NODE node REQUIRED)
 find_program(TANDEM_NPM npm REQUIRED)
 set(tandem_report_dir ${PROJECT_SOURCE_DIR}/report)
 set(tandem_report_bundle ${CMAKE_BINARY_DIR}/report/tandem-report.js)
-file(GLOB tandem_report_sources CONFIGURE_DEPENDS ${tandem_report_dir}/src/*.js
-     ${tandem_report_dir}/src/*.css)
+set(tandem_report_sources)
+foreach(file dom.js format.js main.js plots.js replay.js stats.js style.css)
+  list(APPEND tandem_report_sources ${tandem_report_dir}/src/${file})
+endforeach()
 add_custom_command(
   OUTPUT ${CMAKE_BINARY_DIR}/report/npm-ci.stamp
   COMMAND ${TANDEM_NPM} ci --no-audit --no-fund --loglevel=error

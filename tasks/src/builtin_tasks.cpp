@@ -6,12 +6,12 @@
 namespace tandem {
 
 #define TANDEM_TASK(factory) std::unique_ptr<Task> factory();
-#include "builtin/tasks.inc"
+#include "tandem_builtin_tasks.inc"
 #undef TANDEM_TASK
 
 void register_builtin_tasks(TaskRegistry& registry) {
 #define TANDEM_TASK(factory) registry.add(factory());
-#include "builtin/tasks.inc"
+#include "tandem_builtin_tasks.inc"
 #undef TANDEM_TASK
 }
 
