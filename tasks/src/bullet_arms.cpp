@@ -51,6 +51,15 @@ BulletArmsWorld::BulletArmsWorld(Scene scene, const std::vector<ArmSpec>& arms,
     arm.sensor = scene_.sensor(spec.sensor);
     arm.sensor_link = placement.link;
     arm.X_LS = placement.X_LS;
+    // The tool: the sensor's link and every link distal to it (parents come first in the model).
+    const RobotModel& model = *robot.model;
+    for (int i = arm.sensor_link; i < model.num_links(); ++i) {
+      int up = i;
+      while (up > arm.sensor_link) up = model.link(LinkIndex{up}).parent.value;
+      if (up == arm.sensor_link && model.link(LinkIndex{i}).mass_kg > 0.0) {
+        arm.tool_links.push_back(i);
+      }
+    }
     arm.impedance.frame = spec.impedance_frame;
     arm.impedance.joint_damping = spec.joint_damping;
     arm.tau = Eigen::VectorXd::Zero(robot.model->num_dofs());
@@ -119,16 +128,11 @@ void BulletArmsWorld::observe(int arm, ArmObservation& o) {
   o.X_WTcp = tip_pose_W(robot.data, chain, robot.X_WB);
   o.V_WTcp_W = tip_twist_W(*robot.model, robot.data, chain, robot.X_WB, robot.qdot);
 
-  // The tool: the sensor's link and every link distal to it (parents come first in the model).
   const RobotModel& model = *robot.model;
   double mass_kg = 0.0;
   Eigen::Vector3d moment_W = Eigen::Vector3d::Zero();  // sum of m_i p_WCom_i
-  for (int i = a.sensor_link; i < model.num_links(); ++i) {
-    int up = i;
-    while (up > a.sensor_link) up = model.link(LinkIndex{up}).parent.value;
-    if (up != a.sensor_link) continue;
+  for (const int i : a.tool_links) {
     const RobotLink& link = model.link(LinkIndex{i});
-    if (link.mass_kg <= 0.0) continue;
     const Eigen::Isometry3d X_WLi = link_pose_W(robot.data, robot.X_WB, LinkIndex{i});
     mass_kg += link.mass_kg;
     moment_W += link.mass_kg * (X_WLi * link.p_LCom_L);

@@ -93,8 +93,7 @@ class BulletArmsWorld final : public EpisodeWorld {
     SensorHandle sensor;
     int sensor_link = 0;
     Eigen::Isometry3d X_LS = Eigen::Isometry3d::Identity();
-    double tool_mass_kg = 0.0;
-    Eigen::Vector3d p_LToolCom_L = Eigen::Vector3d::Zero();  // tool's centre of mass in L
+    std::vector<int> tool_links;  // the sensor's link and every link distal to it, with mass
     CartesianImpedanceParams impedance;
     CartesianTarget target;
     Eigen::VectorXd tau;  // this arm's torques on its robot's dofs
