@@ -212,7 +212,7 @@ void SceneRecorder::capture(const World& world, double time_s) {
   }
 }
 
-std::string SceneRecorder::to_json(const World& world) const {
+std::string SceneRecorder::to_json(const World& world, double time_offset_s) const {
   std::string out;
   out.reserve(64 + poses_.size() * 12 + soft_nodes_.size() * 12);
   out += "{\"format\":\"tandem-recording\",\"version\":1,\"rate_hz\":";
@@ -314,7 +314,11 @@ std::string SceneRecorder::to_json(const World& world) const {
     });
   }
   out += "},\n\"events\":";
-  append_list(out, world.events(), [&](const WorldEvent& event) {
+  std::vector<KeptEvent> events = kept_events_;
+  for (const WorldEvent& event : world.events()) {
+    events.push_back({event.time_s + time_offset_s, std::string(event.text)});
+  }
+  append_list(out, events, [&](const KeptEvent& event) {
     out += "{\"time_s\":";
     append_number(out, event.time_s);
     out += ",\"text\":";
@@ -323,6 +327,12 @@ std::string SceneRecorder::to_json(const World& world) const {
   });
   out += "}\n";
   return out;
+}
+
+void SceneRecorder::keep_events(const World& world, double time_offset_s) {
+  for (const WorldEvent& event : world.events()) {
+    kept_events_.push_back({event.time_s + time_offset_s, std::string(event.text)});
+  }
 }
 
 void SceneRecorder::write(const World& world, const std::filesystem::path& path) const {

@@ -102,6 +102,8 @@ EpisodeStats run_episode(const EpisodeClock& clock, EpisodeWorld& world,
   }
   EpisodeStats stats;
   const double dt_s = clock.control_dt_s();
+  // Time of the recorded world's clock zero on the episode's clock.
+  double bullet_offset_s = 0.0;
   const std::int64_t window_ticks =
       clock.ticks_per_window > 0 ? clock.ticks_per_window : std::max<std::int64_t>(clock.ticks, 1);
   const std::int64_t progress_every = std::max<std::int64_t>(1, clock.ticks / 100);
@@ -148,7 +150,7 @@ EpisodeStats run_episode(const EpisodeClock& clock, EpisodeWorld& world,
       world.step();
       ++stats.physics_steps;
       if (!world.status().is_ok()) break;
-      if (recorder) recorder->maybe_capture(*bullet, bullet->time_s());
+      if (recorder) recorder->maybe_capture(*bullet, bullet_offset_s + bullet->time_s());
     }
     if (!world.status().is_ok()) {
       stats.status = world.status();
@@ -156,6 +158,14 @@ EpisodeStats run_episode(const EpisodeClock& clock, EpisodeWorld& world,
     }
     if (++tick_in_window == window_ticks) {
       hooks.end_window(window);
+      // A task may step a new world in the next window (one per epoch): the recording goes on
+      // with it, on the episode's clock.
+      const World* next = world.bullet_world();
+      if (recorder && next != bullet && next != nullptr) {
+        recorder->keep_events(*bullet, bullet_offset_s);
+        bullet = next;
+        bullet_offset_s = static_cast<double>(tick + 1) * dt_s - bullet->time_s();
+      }
       stats.windows = window + 1;
       ++window;
       tick_in_window = 0;
@@ -169,7 +179,7 @@ EpisodeStats run_episode(const EpisodeClock& clock, EpisodeWorld& world,
   }
   if (context.progress) context.progress(1.0);
   if (recorder && context.recording_json != nullptr) {
-    *context.recording_json = recorder->to_json(*bullet);
+    *context.recording_json = recorder->to_json(*bullet, bullet_offset_s);
   }
   stats.sim_time_s = static_cast<double>(stats.control_ticks) * dt_s;
   return stats;

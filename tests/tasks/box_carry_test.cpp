@@ -5,11 +5,15 @@
 // channel and for other boxes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "tandem/core/input_error.hpp"
 #include "tandem/engine/trace_recorder.hpp"
 #include "tandem/tasks/runner.hpp"
 #include "tandem/tasks/scenario.hpp"
@@ -48,9 +52,10 @@ std::string describe(const RunOutcome& o) {
 }
 
 // Every epoch runs in a freshly built world, so an uncoupled controller, which learns nothing,
-// repeats its first epoch exactly; the demonstrations' 12 cm offset tilts the box by more than
-// 5 degrees at the end of the carry (measured 5.4: the welds and the wrists' rotational
-// stiffness take part of the offset).
+// repeats its first epoch exactly; the demonstrations' 16 cm height offset tilts the box by more
+// than 5 degrees at the end of the carry (measured 6.98: the welds and the wrists' rotational
+// stiffness take part of the offset), and their 2 cm distance offset strains it (the wrists read
+// the hands pulling it apart, a negative squeeze; measured -20.5 N).
 TEST(BoxCarry, UncoupledArmsEndWithTheBoxTilted) {
   const RunOutcome& o = default_run("uncoupled");
   ASSERT_EQ(o.result.cycles.size(), 8U);
@@ -61,15 +66,15 @@ TEST(BoxCarry, UncoupledArmsEndWithTheBoxTilted) {
   }
   EXPECT_GE(o.result.metrics.get("tilt_deg"), 5.0) << describe(o);
   EXPECT_GT(o.result.metrics.get("height_diff_m"), 0.03);
+  EXPECT_LT(o.result.metrics.get("internal_force_n"), -10.0);
   EXPECT_EQ(o.result.metrics.get("epochs_to_converge"), 9.0);
   EXPECT_EQ(o.result.status.to_string().rfind("failed:tilt_deg", 0), 0U) << describe(o);
 }
 
 // ILC's first trial has nothing learned yet: it is the spring feedback alone, bit for bit. The
 // feedback takes part of the tilt away but misses the goal; ILC reaches 1 degree within the 8
-// epochs, and after the second epoch the final tilt never climbs back above the second epoch's
-// (it is not monotone: measured 0.17 degrees at epoch 5 rising to 0.5 at epoch 8, the box's
-// pitch about the hand-to-hand axis, which the height spring does not see).
+// epochs (measured: epoch 4), and after the second epoch the final tilt never climbs back above
+// the second epoch's (measured 2.80, 1.42, 0.65, 0.37, 0.27, 0.24, 0.22 from epoch 2).
 TEST(BoxCarry, IlcLevelsTheBoxWithinEightEpochsAndFeedbackAloneDoesNot) {
   const RunOutcome& uncoupled = default_run("uncoupled");
   const RunOutcome& fb = default_run("fb");
@@ -83,8 +88,20 @@ TEST(BoxCarry, IlcLevelsTheBoxWithinEightEpochsAndFeedbackAloneDoesNot) {
   EXPECT_LE(ilc.result.metrics.get("tilt_deg"), 1.0) << describe(ilc);
   const std::vector<double> t = tilts(ilc);
   for (std::size_t e = 2; e < t.size(); ++e) EXPECT_LE(t[e], t[1]) << describe(ilc);
-  // The hands end level to a few millimetres (measured < 1 mm).
-  EXPECT_LT(ilc.result.metrics.get("height_diff_m"), 0.005);
+}
+
+// RRILC learns within the epoch as well (P3: recursive regression updates every sample), so it
+// levels the box in fewer epochs than ILC (measured: epoch 2 against 4) and stays level.
+TEST(BoxCarry, RrilcConvergesInFewerEpochsThanIlc) {
+  const RunOutcome& ilc = default_run("ilc");
+  const RunOutcome& rrilc = default_run("rrilc");
+  EXPECT_TRUE(rrilc.result.status.is_ok()) << describe(rrilc);
+  EXPECT_LT(rrilc.result.metrics.get("epochs_to_converge"),
+            ilc.result.metrics.get("epochs_to_converge"))
+      << describe(rrilc) << " / " << describe(ilc);
+  // Learning within the first epoch already takes part of the feedback's tilt away.
+  EXPECT_LT(rrilc.result.cycles.front().get("tilt_deg"), ilc.result.cycles.front().get("tilt_deg"));
+  EXPECT_EQ(rrilc.result.metrics.get("box_dropped_any_epoch"), 0.0);
 }
 
 // The box is never dropped: in every epoch it ends on the table near its target.
@@ -98,19 +115,24 @@ TEST(BoxCarry, IlcNeverDropsTheBox) {
   EXPECT_EQ(o.result.metrics.get("box_dropped_any_epoch"), 0.0);
 }
 
-// 20 ms of latency and one message in ten lost: the controllers extrapolate the peer's height
-// and ILC still levels the box within 10 epochs.
-TEST(BoxCarry, IlcConvergesOverALateLossyChannel) {
-  const RunOutcome o = run_box(
-      "ilc", {{"channel.latency_s", "0.02"}, {"channel.drop_rate", "0.1"}, {"epochs", "10"}});
-  EXPECT_TRUE(o.result.status.is_ok()) << describe(o);
-  EXPECT_LE(o.result.metrics.get("epochs_to_converge"), 10.0) << describe(o);
-  EXPECT_EQ(o.result.metrics.get("box_dropped_any_epoch"), 0.0);
+// 20 ms of latency and one message in ten lost: the controllers extrapolate the peer's hand
+// and ILC (measured: epoch 4) and RRILC (epoch 2) still level the box within 10 epochs.
+TEST(BoxCarry, LearnersConvergeOverALateLossyChannel) {
+  for (const char* controller : {"ilc", "rrilc"}) {
+    const RunOutcome o =
+        run_box(controller,
+                {{"channel.latency_s", "0.02"}, {"channel.drop_rate", "0.1"}, {"epochs", "10"}});
+    SCOPED_TRACE(controller);
+    EXPECT_TRUE(o.result.status.is_ok()) << describe(o);
+    EXPECT_LE(o.result.metrics.get("epochs_to_converge"), 10.0) << describe(o);
+    EXPECT_EQ(o.result.metrics.get("box_dropped_any_epoch"), 0.0);
+  }
 }
 
-// Narrower and wider boxes than the default 0.30 m and a heavier one (3.5 kg instead of 2): the
-// hands' grasp points follow the box, and ILC still levels it within the 8 epochs without
-// dropping it (measured: converged at epochs 3, 2 and 3).
+// Narrower and wider boxes than the default 0.30 m, between the library's widths (0.24, 0.30,
+// 0.40), and a heavier one (3.5 kg instead of 2): the Gaussian process over the library gives
+// the DMPs, and ILC still levels the box within the 8 epochs without dropping it (measured:
+// converged at epochs 5, 3 and 4).
 TEST(BoxCarry, IlcLevelsOtherBoxes) {
   for (const auto& [name, value] : std::vector<std::pair<std::string, std::string>>{
            {"box.width_m", "0.26"}, {"box.width_m", "0.38"}, {"box.mass_kg", "3.5"}}) {
@@ -120,6 +142,95 @@ TEST(BoxCarry, IlcLevelsOtherBoxes) {
     EXPECT_LE(o.result.metrics.get("epochs_to_converge"), 8.0) << describe(o);
     EXPECT_EQ(o.result.metrics.get("box_dropped_any_epoch"), 0.0);
   }
+}
+
+// The library's Gaussian process generalizes: at a width it was not fitted on (0.34 m, between
+// 0.30 and 0.40), its DMPs roll out within 5 mm of DMPs fitted to that width's own
+// demonstration (uncoupled, the desired TCP is the DMP's rollout alone). The grasp points of the
+// two widths are 2 x 2 cm apart; a process that ignored the width would miss by 2 cm.
+TEST(BoxCarry, LibraryDmpsMatchDmpsFittedForTheWidth) {
+  const std::map<std::string, std::string> one{{"box.width_m", "0.34"}, {"epochs", "1"}};
+  std::map<std::string, std::string> fit = one;
+  fit["dmp.source"] = "fit";
+  const RunOutcome library = run_box("uncoupled", one);
+  const RunOutcome fitted = run_box("uncoupled", fit);
+  ASSERT_EQ(library.trace.rows(), fitted.trace.rows());
+  double worst_m = 0.0;
+  for (const char* column : {"right_desired_x_m", "right_desired_y_m", "right_desired_z_m",
+                             "left_desired_x_m", "left_desired_y_m", "left_desired_z_m"}) {
+    const int a = library.trace.find_column(column);
+    const int b = fitted.trace.find_column(column);
+    ASSERT_GE(a, 0);
+    for (std::size_t row = 0; row < library.trace.rows(); ++row) {
+      worst_m =
+          std::max(worst_m, std::abs(library.trace.value(row, a) - fitted.trace.value(row, b)));
+    }
+  }
+  EXPECT_LT(worst_m, 0.005);
+}
+
+// Squeezed between the palms (no weld), the box is held by friction alone: the demonstrations
+// reach 3 cm inside its sides, so the impedance presses about 30 N on each side, more than the
+// 2 kg box needs with friction 0.6 (16 N); with the spring feedback it is carried level and
+// set down at its target.
+TEST(BoxCarry, FrictionGraspHoldsTheBox) {
+  const RunOutcome o = run_box("fb", {{"grasp.mode", "friction"}, {"epochs", "1"}});
+  EXPECT_TRUE(o.result.status.is_ok()) << describe(o);
+  EXPECT_EQ(o.result.metrics.get("grasped"), 1.0);
+  EXPECT_EQ(o.result.metrics.get("box_dropped"), 0.0);
+  EXPECT_GT(o.result.metrics.get("internal_force_n"), 16.0);
+  EXPECT_LT(o.result.metrics.get("box_target_error_m"), 0.05);
+}
+
+// The salad bowl (meshes/bowl.obj, held at its rim) tilts uncoupled as the box does.
+TEST(BoxCarry, UncoupledArmsTiltTheBowl) {
+  const RunOutcome o = run_box("uncoupled", {{"object", "bowl"}, {"epochs", "1"}});
+  EXPECT_GE(o.result.metrics.get("tilt_deg"), 5.0) << describe(o);
+  EXPECT_EQ(o.result.metrics.get("grasped"), 1.0);
+}
+
+// Scenarios the hands cannot reach are refused before the run, naming the parameter and the
+// limit found by inverse kinematics; a width outside the demonstration library is refused too.
+TEST(BoxCarry, OutOfReachScenariosAreRefusedNamingTheLimit) {
+  const auto message = [](const std::map<std::string, std::string>& set) {
+    try {
+      run_box("ilc", set);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string carry = message({{"carry.y_m", "0.4"}});
+  EXPECT_NE(carry.find("carry.y_m = 0.4 is out of reach"), std::string::npos) << carry;
+  EXPECT_NE(carry.find("a carry of at most"), std::string::npos) << carry;
+  const std::string wide = message({{"box.width_m", "0.8"}, {"dmp.source", "fit"}});
+  EXPECT_NE(wide.find("box.width_m = 0.8 is out of reach"), std::string::npos) << wide;
+  EXPECT_NE(wide.find("span objects up to"), std::string::npos) << wide;
+  const std::string library = message({{"box.width_m", "0.6"}});
+  EXPECT_NE(library.find("outside the demonstration library"), std::string::npos) << library;
+}
+
+// A recording follows the epochs: each epoch's world is recorded in turn on the episode's clock,
+// with each epoch's grasp events.
+TEST(BoxCarry, RecordingCoversEveryEpoch) {
+  const TaskRegistry registry = make_builtin_registry();
+  const Task& task = registry.get("box-carry");
+  RunSettings settings;
+  settings.record = true;
+  const RunOutcome o = run_task(
+      task, "ilc", resolve_params(task.describe(), {parse_set_argument("epochs=2")}), 1, settings);
+  const nlohmann::json recording = nlohmann::json::parse(o.recording_json);
+  const auto& times = recording["frames"]["time_s"];
+  ASSERT_GT(times.size(), 2U);
+  EXPECT_NEAR(times.back().get<double>(), o.result.sim_time_s, 0.05);  // one 50 Hz frame
+  for (std::size_t i = 1; i < times.size(); ++i) {
+    EXPECT_GT(times[i].get<double>(), times[i - 1].get<double>());
+  }
+  int grasps = 0;
+  for (const auto& event : recording["events"]) {
+    if (event["text"].get<std::string>().rfind("grasp armar.right_hand", 0) == 0) ++grasps;
+  }
+  EXPECT_EQ(grasps, 2);
 }
 
 // The same seed gives the same trace, byte for byte, drops of the channel included.

@@ -54,8 +54,13 @@ class SceneRecorder {
   std::size_t frames() const { return times_.size(); }
   std::size_t objects() const { return objects_.size(); }
 
-  /// The recording as JSON text, with the World's events up to now.
-  std::string to_json(const World& world) const;
+  /// Keeps the events of `world` (a world the recording leaves for another with the same
+  /// layout, as a task that rebuilds its world every epoch does) with their times moved by
+  /// `time_offset_s` onto the recording's clock.
+  void keep_events(const World& world, double time_offset_s);
+  /// The recording as JSON text: the events kept so far, then the events of `world` up to now
+  /// with their times moved by `time_offset_s`.
+  std::string to_json(const World& world, double time_offset_s = 0.0) const;
   /// Writes to_json() to `path` atomically.
   void write(const World& world, const std::filesystem::path& path) const;
 
@@ -77,6 +82,11 @@ class SceneRecorder {
     int multibody = -1;  // multibody index and link
     int link = -1;
   };
+  struct KeptEvent {
+    double time_s;
+    std::string text;
+  };
+  std::vector<KeptEvent> kept_events_;
   struct SoftBody {
     std::string name;
     int nodes = 0;
