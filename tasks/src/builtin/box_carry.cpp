@@ -460,7 +460,10 @@ class CarryController final : public ArmController {
   // A new epoch: the DMPs from their start; what was learned stays (RRILC's covariance is
   // reset, as P3 does each cycle).
   void begin_epoch() {
-    state_ = dmp_.initial_state();
+    // In place: a new state would allocate in the loop.
+    state_.y = dmp_.start();
+    state_.z.setZero();
+    state_.x = 1.0;
     orientation_state_ = orientation_.initial_state();
     error_.setZero();
     learned_.setZero();
