@@ -238,6 +238,24 @@ GraspHandle World::make_grasp(MultiBodyHandle robot, int link, BodyHandle body) 
   return grasp;
 }
 
+namespace {
+
+// From now on `rigid` and `other` do not collide: the rigid body's ignore list filters the pair
+// (Bullet's link colliders do not consult their own list), and the points their manifold holds
+// now are dropped.
+void stop_colliding(btDispatcher& dispatcher, btRigidBody& rigid, btCollisionObject& other) {
+  rigid.setIgnoreCollisionCheck(&other, true);
+  for (int m = 0; m < dispatcher.getNumManifolds(); ++m) {
+    btPersistentManifold* manifold = dispatcher.getManifoldByIndexInternal(m);
+    if ((manifold->getBody0() == &other && manifold->getBody1() == &rigid) ||
+        (manifold->getBody1() == &other && manifold->getBody0() == &rigid)) {
+      dispatcher.clearManifold(manifold);
+    }
+  }
+}
+
+}  // namespace
+
 GraspHandle World::prepare_grasp(MultiBodyHandle robot, int link, BodyHandle body) {
   MultiBody& mb = multibody(robot);
   require(link >= 0 && link < mb.num_links(),
@@ -261,6 +279,11 @@ GraspHandle World::prepare_grasp(MultiBodyHandle robot, int link, BodyHandle bod
   // get room for many engagements.
   impl_->world->addMultiBodyConstraint(grasp->constraint.get());
   impl_->world->removeMultiBodyConstraint(grasp->constraint.get());
+  // The same for the body's list of objects it does not collide with.
+  if (btCollisionObject* collider = mb.bullet().getLink(MultiBody::bullet_link(link)).m_collider) {
+    target.rigid->setIgnoreCollisionCheck(collider, true);
+    target.rigid->setIgnoreCollisionCheck(collider, false);
+  }
   events_.reserve(events_.size() + 64);
   grasps_.push_back(std::move(grasp));
   return GraspHandle{static_cast<int>(grasps_.size()) - 1};
@@ -283,6 +306,10 @@ void World::engage(GraspHandle handle) {
   grasp.constraint->setPivotInA(to_bt(grasp.p_CPivot));
   grasp.constraint->setFrameInA(to_bt(grasp.R_CFrame));
   impl_->world->addMultiBodyConstraint(grasp.constraint.get());
+  if (btCollisionObject* collider = bt.getLink(b).m_collider) {
+    // Welded, they do not collide.
+    stop_colliding(*impl_->dispatcher, *target.rigid, *collider);
+  }
   grasp.active = true;
   events_.push_back({time_s(), grasp.grasp_text});
 }
@@ -291,6 +318,11 @@ void World::release(GraspHandle grasp) {
   Grasp& g = *grasps_.at(static_cast<std::size_t>(grasp.index));
   if (!g.active) return;
   impl_->world->removeMultiBodyConstraint(g.constraint.get());
+  const btMultiBody& bt = multibody(g.robot).bullet();
+  if (btCollisionObject* collider = bt.getLink(MultiBody::bullet_link(g.link)).m_collider) {
+    bodies_[static_cast<std::size_t>(g.body.index)]->rigid->setIgnoreCollisionCheck(collider,
+                                                                                    false);
+  }
   g.active = false;
   events_.push_back({time_s(), g.release_text});
 }

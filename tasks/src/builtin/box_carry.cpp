@@ -85,6 +85,8 @@ constexpr std::array<double, 3> kBoxLibraryWidths{0.24, 0.30, 0.40};
 constexpr std::array<double, 3> kBowlLibraryDiameters{0.15, 0.18, 0.24};
 // meshes/bowl.obj: a hemisphere of outer radius 0.09 m, its origin at the bottom.
 constexpr double kBowlMeshRadius = 0.09;
+// The table top's thickness [m].
+constexpr double kTableTopThickness = 0.04;
 
 struct BoxCarryConfig {
   WorldConfig world;
@@ -1185,17 +1187,20 @@ class BoxCarryTask final : public Task {
       const bool box = c.object == CarriedObject::kBox;
       const Eigen::Vector2d footprint = box ? Eigen::Vector2d(c.box_depth_m, c.box_width_m)
                                             : Eigen::Vector2d::Constant(c.bowl_diameter_m);
-      // The table covers the object's start and its target, in front of the robot.
+      // The table top covers the object's start and its target, in front of the robot: a static
+      // slab clear of the robot's platform (0.35 m in radius, 0.4 m high), which a solid block
+      // from the floor would cut into.
       const Eigen::Vector3d carry(c.carry_x_m, c.carry_y_m, 0.0);
       const Eigen::Vector3d lo = object_W.cwiseMin(object_W + carry);
       const Eigen::Vector3d hi = object_W.cwiseMax(object_W + carry);
       BodySpec table;
       table.name = "table";
+      const double thickness_m = std::min(kTableTopThickness, table_top_z_m);
       table.size_m = Eigen::Vector3d(hi.x() - lo.x() + footprint.x(),
-                                     hi.y() - lo.y() + footprint.y() + 0.1, table_top_z_m);
+                                     hi.y() - lo.y() + footprint.y() + 0.1, thickness_m);
       table.mass_kg = 0.0;
-      table.X_WB.translation() =
-          Eigen::Vector3d(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()), 0.5 * table_top_z_m);
+      table.X_WB.translation() = Eigen::Vector3d(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()),
+                                                 table_top_z_m - 0.5 * thickness_m);
       table.material = material;
       spec.bodies.push_back(table);
       BodySpec object;

@@ -199,7 +199,9 @@ class World {
   /// allocated now, so that engage() and release() during a run allocate nothing.
   GraspHandle prepare_grasp(MultiBodyHandle robot, int link, BodyHandle body);
   /// Welds the grasp's body to its link at their current relative pose. Engaging a held grasp is
-  /// harmless; a released grasp may be engaged again.
+  /// harmless; a released grasp may be engaged again. While welded the link and the body do not
+  /// collide: the weld fixes their relative pose, and their contact rows would only cost (each
+  /// row of a humanoid costs O(dofs) to set up); release() restores their contacts.
   void engage(GraspHandle grasp);
   /// Removes the weld; the body falls free from the next step on. Releasing twice is harmless.
   void release(GraspHandle grasp);
