@@ -50,12 +50,24 @@ void run_bullet(benchmark::State& state, const char* task_name, const char* cont
   tandem::RunSettings settings;
   settings.assets = &assets;
   double sim_s = 0.0;
+  double wall_s = 0.0;
+  double physics_s = 0.0;
+  double loop_s = 0.0;
   std::int64_t steps = 0;
   for (auto _ : state) {
     const tandem::RunOutcome outcome = tandem::run_task(task, controller, params, 1, settings);
     sim_s += outcome.result.sim_time_s;
     steps += outcome.result.physics_steps;
+    wall_s += outcome.wall_time_s;
+    physics_s += outcome.result.physics_wall_s;
+    loop_s += outcome.result.loop_wall_s;
   }
+  // The loop's control ticks with their physics steps against the bare physics steps alone
+  // (the world's step of the same scene, with the arms' held torques and joint servos): what
+  // sensing, control, hooks and the trace add per tick. The run's setup (world building, DMP
+  // fitting) is outside the loop.
+  state.counters["physics_share"] = physics_s / wall_s;
+  state.counters["tick_over_physics"] = loop_s / physics_s - 1.0;
   state.counters["real_time_factor"] = benchmark::Counter(sim_s, benchmark::Counter::kIsRate);
   state.counters["physics_steps_per_s"] =
       benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);

@@ -1,6 +1,7 @@
 #include "tandem/tasks/episode.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -113,6 +114,7 @@ EpisodeStats run_episode(const EpisodeClock& clock, EpisodeWorld& world,
   std::int64_t tick_in_window = 0;
   std::int64_t until_progress = 0;
   const double window_ticks_d = static_cast<double>(window_ticks);
+  const auto loop_start = std::chrono::steady_clock::now();
   for (std::int64_t tick = 0; tick < clock.ticks; ++tick) {
     const double t = static_cast<double>(tick) * dt_s;
     const double phase = static_cast<double>(tick_in_window) / window_ticks_d;
@@ -147,7 +149,10 @@ EpisodeStats run_episode(const EpisodeClock& clock, EpisodeWorld& world,
       break;
     }
     for (int s = 0; s < clock.steps_per_tick; ++s) {
+      const auto physics_start = std::chrono::steady_clock::now();
       world.step();
+      stats.physics_wall_s +=
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - physics_start).count();
       ++stats.physics_steps;
       if (!world.status().is_ok()) break;
       if (recorder) recorder->maybe_capture(*bullet, bullet_offset_s + bullet->time_s());
@@ -177,6 +182,8 @@ EpisodeStats run_episode(const EpisodeClock& clock, EpisodeWorld& world,
       }
     }
   }
+  stats.loop_wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
   if (context.progress) context.progress(1.0);
   if (recorder && context.recording_json != nullptr) {
     *context.recording_json = recorder->to_json(*bullet, bullet_offset_s);

@@ -145,6 +145,10 @@ std::string metrics_json(const TaskDescription& task, std::string_view controlle
                      {"control_ticks", result.control_ticks}};
   // Bullet physics steps only where Bullet ran; an analytic plant reports its own steps.
   timing[result.plant == Plant::kBullet ? "physics_steps" : "plant_steps"] = result.physics_steps;
+  // The share of the run's wall time spent in the physics steps (the rest: sensing, control,
+  // hooks, trace and recording).
+  timing["physics_share"] =
+      outcome.wall_time_s > 0.0 ? result.physics_wall_s / outcome.wall_time_s : 0.0;
   timing["trace_rows"] = outcome.trace.rows();
   timing["trace_every"] = outcome.trace.decimation();
   root["timing"] = std::move(timing);

@@ -49,6 +49,8 @@ void TaskResult::take(const EpisodeStats& stats) {
   sim_time_s = stats.sim_time_s;
   control_ticks = stats.control_ticks;
   physics_steps = stats.physics_steps;
+  physics_wall_s = stats.physics_wall_s;
+  loop_wall_s = stats.loop_wall_s;
 }
 
 void MetricSet::set(std::string_view name, double value) {

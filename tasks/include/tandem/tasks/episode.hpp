@@ -167,6 +167,11 @@ struct EpisodeStats {
   std::int64_t physics_steps = 0;
   int windows = 0;  ///< Windows completed.
   double sim_time_s = 0.0;
+  /// Wall-clock time spent in the world's physics steps (EpisodeWorld::step) [s]: the rest of
+  /// the loop's time is sensing, control, hooks and recording. The one wall-clock figure here.
+  double physics_wall_s = 0.0;
+  /// Wall-clock time of the whole loop [s] (without what the task did before and after it).
+  double loop_wall_s = 0.0;
 };
 
 /// Who listens to whom: arm i receives the messages of arm peer_of[i] (-1: no peer) through its

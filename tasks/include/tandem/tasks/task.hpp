@@ -31,6 +31,8 @@ struct TaskResult {
   double sim_time_s = 0.0;         ///< Simulated time covered by the run.
   std::int64_t control_ticks = 0;  ///< Control ticks run.
   std::int64_t physics_steps = 0;  ///< Physics (or plant) integration steps taken.
+  double physics_wall_s = 0.0;     ///< Wall-clock time in those steps [s].
+  double loop_wall_s = 0.0;        ///< Wall-clock time of the episode loop [s].
 
   /// Copies status, counts and time from the episode loop.
   void take(const EpisodeStats& stats);
