@@ -213,6 +213,33 @@ void hold(World& world, MultiBodyHandle h, const Eigen::Vector2d& q0, int steps)
   }
 }
 
+// While welded, a link and its body do not collide (the weld fixes their pose; their contact
+// rows would only cost); released, they touch again. The box is welded 1 mm into the hand's
+// pad (the pose of WristSensorReadsWeightOfGraspedBox moved up 11 mm), so that they touch
+// whenever their contacts count.
+TEST(World, WeldedLinkAndBodyDoNotCollideUntilReleased) {
+  const UrdfModel model = load_urdf(data("arm2.urdf"));
+  World world;
+  const MultiBodyHandle h = world.add_multibody(model, Eigen::Isometry3d::Identity(), true);
+  MultiBody& arm = world.multibody(h);
+  const Eigen::Vector2d q0(0.5, -0.9);
+  arm.set_joint_positions(q0);
+  const int hand = arm.link_index("hand");
+  const Eigen::Isometry3d X_WBox = arm.link_pose(hand) * translation(0.04, 0.0, -0.059);
+  const BodyHandle box = world.add_box("box", Eigen::Vector3d(0.1, 0.1, 0.1), 0.2, X_WBox);
+  const GraspHandle grasp = world.prepare_grasp(h, hand, box);
+  hold(world, h, q0, 1);
+  ASSERT_GT(world.contact_between(BodyRef(h, hand), box).num_points, 0);
+  world.engage(grasp);
+  for (int i = 0; i < 200; ++i) {
+    hold(world, h, q0, 1);
+    ASSERT_EQ(world.contact_between(BodyRef(h, hand), box).num_points, 0) << "step " << i;
+  }
+  world.release(grasp);
+  hold(world, h, q0, 1);
+  EXPECT_GT(world.contact_between(BodyRef(h, hand), box).num_points, 0);
+}
+
 TEST(World, WristSensorReadsWeightOfGraspedBox) {
   const UrdfModel model = load_urdf(data("arm2.urdf"));
   World world;
