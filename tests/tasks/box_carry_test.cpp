@@ -53,7 +53,7 @@ std::string describe(const RunOutcome& o) {
 
 // Every epoch runs in a freshly built world, so an uncoupled controller, which learns nothing,
 // repeats its first epoch exactly; the demonstrations' 16 cm height offset tilts the box by more
-// than 5 degrees at the end of the carry (measured 6.98: the welds and the wrists' rotational
+// than 5 degrees at the end of the carry (measured 6.9: the welds and the wrists' rotational
 // stiffness take part of the offset), and their 2 cm distance offset strains it (the wrists read
 // the hands pulling it apart, a negative squeeze; measured -20.5 N).
 TEST(BoxCarry, UncoupledArmsEndWithTheBoxTilted) {
@@ -74,7 +74,7 @@ TEST(BoxCarry, UncoupledArmsEndWithTheBoxTilted) {
 // ILC's first trial has nothing learned yet: it is the spring feedback alone, bit for bit. The
 // feedback takes part of the tilt away but misses the goal; ILC reaches 1 degree within the 8
 // epochs (measured: epoch 4), and after the second epoch the final tilt never climbs back above
-// the second epoch's (measured 2.80, 1.42, 0.65, 0.37, 0.27, 0.24, 0.22 from epoch 2).
+// the second epoch's (measured 2.58, 1.40, 0.78, 0.48, 0.27, 0.24, 0.18 from epoch 2).
 TEST(BoxCarry, IlcLevelsTheBoxWithinEightEpochsAndFeedbackAloneDoesNot) {
   const RunOutcome& uncoupled = default_run("uncoupled");
   const RunOutcome& fb = default_run("fb");
@@ -183,11 +183,19 @@ TEST(BoxCarry, FrictionGraspHoldsTheBox) {
   EXPECT_LE(o.result.metrics.get("tilt_deg"), 1.0);
 }
 
-// The salad bowl (meshes/bowl.obj, held at its rim) tilts uncoupled as the box does.
-TEST(BoxCarry, UncoupledArmsTiltTheBowl) {
-  const RunOutcome o = run_box("uncoupled", {{"object", "bowl"}, {"epochs", "1"}});
-  EXPECT_GE(o.result.metrics.get("tilt_deg"), 5.0) << describe(o);
-  EXPECT_EQ(o.result.metrics.get("grasped"), 1.0);
+// The salad bowl (meshes/bowl.obj, 1 kg, held at its rim) tilts uncoupled as the box does
+// (measured 8.35 degrees), and ILC levels it within the 8 epochs (measured: epoch 5, then 0.46,
+// 0.67, 0.34) without the final tilt growing back above the second epoch's (5.21) or dropping it.
+TEST(BoxCarry, TheBowlTiltsUncoupledAndIlcLevelsIt) {
+  const RunOutcome uncoupled = run_box("uncoupled", {{"object", "bowl"}, {"epochs", "1"}});
+  EXPECT_GE(uncoupled.result.metrics.get("tilt_deg"), 5.0) << describe(uncoupled);
+  EXPECT_EQ(uncoupled.result.metrics.get("grasped"), 1.0);
+  const RunOutcome ilc = run_box("ilc", {{"object", "bowl"}});
+  EXPECT_TRUE(ilc.result.status.is_ok()) << describe(ilc);
+  EXPECT_LE(ilc.result.metrics.get("epochs_to_converge"), 8.0) << describe(ilc);
+  const std::vector<double> t = tilts(ilc);
+  for (std::size_t e = 2; e < t.size(); ++e) EXPECT_LE(t[e], t[1]) << describe(ilc);
+  EXPECT_EQ(ilc.result.metrics.get("box_dropped_any_epoch"), 0.0);
 }
 
 // Scenarios the hands cannot reach are refused before the run, naming the parameter and the

@@ -232,7 +232,7 @@ ParamBinding<BoxCarryConfig> make_binding() {
   b.real("ilc.q", &C::ilc_q, 0.99, {0.0, 1.0, true, true}, "", "ILC robustness filter Q");
   b.real("ilc.learning_gain_m_per_n", &C::ilc_learning_gain, 0.01, ParamRange::closed(0.0, 10.0),
          "m/N", "ILC learning gain L on the spring force (P3 eq 9)");
-  b.integer("ilc.delay_samples", &C::ilc_delay, 1, ParamRange::closed(0, 100),
+  b.integer("ilc.delay_samples", &C::ilc_delay, 3, ParamRange::closed(0, 100),
             "ILC lead d in grid points of the error used for learning");
   b.real("rrilc.q", &C::rrilc_q, 0.998, {0.0, 1.0, true, false}, "", "RRILC robustness filter Q");
   b.real("rrilc.learning_gain_m_per_n", &C::rrilc_learning_gain, 0.003,
