@@ -1,5 +1,6 @@
 #include "tandem/tasks/bullet_arms.hpp"
 
+#include <algorithm>
 #include <utility>
 
 #include "tandem/core/check.hpp"
@@ -85,6 +86,14 @@ void BulletArmsWorld::read_state(Robot& robot) {
   body.joint_positions(robot.q);
   body.joint_velocities(robot.qdot);
   forward_kinematics(*robot.model, robot.data, robot.q);
+}
+
+void BulletArmsWorld::set_hold_target(int arm, DofIndex dof, double q) {
+  TANDEM_CHECK(arm >= 0 && arm < arms(), "arm index of this world");
+  Robot& robot = robots_[static_cast<std::size_t>(arms_[static_cast<std::size_t>(arm)].robot)];
+  TANDEM_CHECK(std::find(robot.held.begin(), robot.held.end(), dof.value) != robot.held.end(),
+               "a held dof: one that no arm commands");
+  robot.q_hold[dof.value] = q;
 }
 
 void BulletArmsWorld::set_robot_configuration(int arm, const Eigen::Ref<const Eigen::VectorXd>& q) {

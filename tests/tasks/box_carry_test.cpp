@@ -219,6 +219,21 @@ TEST(BoxCarry, OutOfReachScenariosAreRefusedNamingTheLimit) {
   EXPECT_NE(library.find("outside the demonstration library"), std::string::npos) << library;
 }
 
+// The torso's turn extends the reach: a 0.4 m carry, refused with the torso still, is accepted
+// with a 30 degree hip turn during the carry (its joint servo follows the task's profile), and
+// the box goes at least 0.3 m sideways without being dropped (measured 0.34 m; the hands reach
+// the edge of their workspace there, and ILC does not level the box reliably: at box.side_m =
+// -0.15 and a 25 degree turn measured 8.9 down to 0.6 degrees over 8 epochs, not monotone).
+TEST(BoxCarry, HipTurnExtendsTheCarry) {
+  const RunOutcome o =
+      run_box("fb", {{"carry.y_m", "0.4"}, {"carry.hip_yaw_deg", "30"}, {"epochs", "1"}});
+  EXPECT_EQ(o.result.metrics.get("box_dropped"), 0.0) << describe(o);
+  const int y = o.trace.find_column("box_y_m");
+  ASSERT_GE(y, 0);
+  const std::size_t last = o.trace.rows() - 1;
+  EXPECT_GT(o.trace.value(last, y) - o.trace.value(0, y), 0.3);
+}
+
 // A recording follows the epochs: each epoch's world is recorded in turn on the episode's clock,
 // with each epoch's grasp events.
 TEST(BoxCarry, RecordingCoversEveryEpoch) {

@@ -118,6 +118,7 @@ struct BoxCarryConfig {
   double distance_offset_m = 0.0;
   double carry_x_m = 0.0;
   double carry_y_m = 0.0;
+  double hip_yaw_deg = 0.0;
   DmpSource dmp_source = DmpSource::kLibrary;
   int kernels = 0;
   int orientation_kernels = 0;
@@ -211,6 +212,9 @@ ParamBinding<BoxCarryConfig> make_binding() {
   b.real("carry.x_m", &C::carry_x_m, 0.0, ParamRange::closed(-0.8, 0.8), "m", "carry along x of W");
   b.real("carry.y_m", &C::carry_y_m, 0.2, ParamRange::closed(-0.8, 0.8), "m",
          "carry along y of W (sideways)");
+  b.real("carry.hip_yaw_deg", &C::hip_yaw_deg, 0.0, ParamRange::closed(-60.0, 60.0), "deg",
+         "the torso turns this much about its hip yaw during the carry (minimum jerk; its joint "
+         "servo, not the arms, drives it), bringing the shoulders along; the hands' DMPs are in W");
   b.choice("dmp.source", &C::dmp_source, kDmpSources, DmpSource::kLibrary,
            "library: a Gaussian process over DMPs fitted for a library of widths (box 0.24, "
            "0.30, 0.40 m; bowl 0.15, 0.18, 0.24 m) gives the DMPs; fit: the DMPs are fitted to "
@@ -634,8 +638,11 @@ class BoxCarryHooks final : public EpisodeHooks {
  public:
   BoxCarryHooks(TraceRecorder& trace, const BoxCarryConfig& c, double dt_s, EpochWorlds& worlds,
                 CarryController& right, CarryController& left, const GraspPlan& plan,
-                const std::string& object, const Eigen::Vector3d& target, double table_top_z_m)
+                const std::string& object, const Eigen::Vector3d& target, double table_top_z_m,
+                DofIndex hip, double hip_start_rad)
       : trace_(trace),
+        hip_(hip),
+        hip_start_rad_(hip_start_rad),
         c_(c),
         timeline_(c),
         dt_s_(dt_s),
@@ -663,6 +670,7 @@ class BoxCarryHooks final : public EpisodeHooks {
       col_[a][9] = trace.add_column(p + "_distance_coupling_m");
     }
     col_epoch_ = trace.add_column("epoch");
+    col_hip_ = trace.add_column("hip_yaw_target_rad");
     col_tilt_ = trace.add_column("tilt_deg");
     col_box_x_ = trace.add_column("box_x_m");
     col_box_y_ = trace.add_column("box_y_m");
@@ -699,6 +707,12 @@ class BoxCarryHooks final : public EpisodeHooks {
   Status after_tick(const ArmObservation& first_arm, bool recording) override {
     World& w = world_->scene().world();
     const double t = static_cast<double>(first_arm.window_tick) * dt_s_;
+    // The torso turns during the carry, held by its own joint servo.
+    const double carry_from_s = timeline_.lift_at_s + c_.lift_s;
+    const double hip_rad =
+        hip_start_rad_ + c_.hip_yaw_deg * std::numbers::pi / 180.0 *
+                             minimum_jerk_blend((t - carry_from_s) / c_.carry_s);
+    world_->set_hold_target(0, hip_, hip_rad);
     if (c_.grasp_mode == GraspMode::kWeld) {
       if (!held_ && !released_ && t >= timeline_.closed_s && t < timeline_.lift_at_s + c_.lift_s) {
         bool at_box = true;
@@ -762,6 +776,7 @@ class BoxCarryHooks final : public EpisodeHooks {
         trace_.set(col_[a][9], arm.distance_coupling());
       }
       trace_.set(col_epoch_, epoch_);
+      trace_.set(col_hip_, hip_rad);
       trace_.set(col_tilt_, tilt);
       const Eigen::Matrix3d& R = X_WBox.linear();
       trace_.set(col_box_x_, X_WBox.translation().x());
@@ -811,6 +826,8 @@ class BoxCarryHooks final : public EpisodeHooks {
   }
 
   TraceRecorder& trace_;
+  DofIndex hip_;
+  double hip_start_rad_;
   const BoxCarryConfig& c_;
   Timeline timeline_;
   double dt_s_;
@@ -833,6 +850,7 @@ class BoxCarryHooks final : public EpisodeHooks {
   int epoch_ = 0;
   int col_[2][10];
   int col_epoch_;
+  int col_hip_;
   int col_tilt_;
   int col_box_x_;
   int col_box_y_;
@@ -952,6 +970,8 @@ struct Reach {
 
 Reach check_reach(const BoxCarryConfig& c, const RobotModel& model, const Eigen::VectorXd& q0,
                   const GraspPlan& plan) {
+  const DofIndex hip = model.dof_index("hip_yaw");
+  const double hip_turn_rad = c.hip_yaw_deg * std::numbers::pi / 180.0;
   static constexpr const char* kArm[2] = {"right", "left"};
   static constexpr const char* kChain[2] = {"right_arm", "left_arm"};
   RobotData data(model);
@@ -963,12 +983,18 @@ Reach check_reach(const BoxCarryConfig& c, const RobotModel& model, const Eigen:
     const ArmWaypoints& w = plan.arm[static_cast<std::size_t>(a)];
     const Eigen::Vector3d lifted =
         w.grasp + Eigen::Vector3d(0.0, 0.0, c.lift_m + w.extra_lift_m) + w.extra_out_m * w.outward;
-    const std::pair<const char*, Eigen::Vector3d> waypoints[] = {
-        {"grasp point", w.grasp},
-        {"lifted point", lifted},
-        {"carried point", lifted + Eigen::Vector3d(c.carry_x_m, c.carry_y_m, 0.0)}};
+    struct Waypoint {
+      const char* name;
+      Eigen::Vector3d p;
+      double hip_turn_rad;
+    };
+    const Waypoint waypoints[] = {
+        {"grasp point", w.grasp, 0.0},
+        {"lifted point", lifted, 0.0},
+        {"carried point", lifted + Eigen::Vector3d(c.carry_x_m, c.carry_y_m, 0.0), hip_turn_rad}};
     Eigen::VectorXd q = q0;
-    for (const auto& [name, p] : waypoints) {
+    for (const auto& [name, p, turn_rad] : waypoints) {
+      q[hip.value] = q0[hip.value] + turn_rad;
       Eigen::Isometry3d X_WTarget = Eigen::Isometry3d::Identity();
       X_WTarget.linear() = w.q_grasp.toRotationMatrix();
       X_WTarget.translation() = p;
@@ -1066,8 +1092,9 @@ class BoxCarryTask final : public Task {
       epoch_worlds.push_back(std::move(world));
     }
     EpochWorlds worlds(std::move(epoch_worlds), object_name(c));
+    const DofIndex hip = model->dof_index("hip_yaw");
     BoxCarryHooks hooks(context.trace, c, dt_s, worlds, *arms[0], *arms[1], plan, object_name(c),
-                        target, table_top_z_m);
+                        target, table_top_z_m, hip, q0[hip.value]);
     hooks.begin_epoch();
     ArmController* const controllers[] = {arms[0].get(), arms[1].get()};
     // One loop over all epochs, an epoch a window.

@@ -68,6 +68,10 @@ class BulletArmsWorld final : public EpisodeWorld {
   const Scene& scene() const { return scene_; }
   /// Sets an arm's robot joint positions (all the robot's dofs) at rest, before the episode.
   void set_robot_configuration(int arm, const Eigen::Ref<const Eigen::VectorXd>& q);
+  /// Moves where the joint servo holds dof `dof` of an arm's robot, a dof that no arm commands
+  /// (a torso turning while the arms carry): the servo pulls it there from the next physics
+  /// step on. Does not allocate.
+  void set_hold_target(int arm, DofIndex dof, double q);
   /// The TCP pose of an arm for the robot's current joint positions.
   Eigen::Isometry3d tcp_pose(int arm);
   /// The base pose X_WB of an arm's robot.
