@@ -34,6 +34,9 @@ BulletArmsWorld::BulletArmsWorld(Scene scene, const std::vector<ArmSpec>& arms,
                               Eigen::VectorXd::Zero(dofs),
                               Eigen::VectorXd::Zero(dofs),
                               Eigen::VectorXd::Zero(dofs),
+                              Eigen::VectorXd::Zero(dofs),
+                              Eigen::VectorXd::Constant(dofs, hold_.stiffness),
+                              Eigen::VectorXd::Constant(dofs, hold_.damping),
                               {},
                               true});
     }
@@ -63,6 +66,21 @@ BulletArmsWorld::BulletArmsWorld(Scene scene, const std::vector<ArmSpec>& arms,
     arm.impedance.frame = spec.impedance_frame;
     arm.impedance.joint_damping = spec.joint_damping;
     arm.tau = Eigen::VectorXd::Zero(robot.model->num_dofs());
+    for (const ServoDof& servo : spec.servo_dofs) {
+      const int dof = model.dof_index(servo.joint).value;
+      if (dof < 0) {
+        throw InputError(context + ": servo dof '" + servo.joint + "' is no movable joint of the robot");
+      }
+      for (const DofIndex chain_dof : arm.chain->dofs) {
+        if (chain_dof.value == dof) {
+          throw InputError(context + ": servo dof '" + servo.joint + "' is in chain '" +
+                           spec.chain + "'");
+        }
+      }
+      arm.servo.push_back(dof);
+      robot.hold_stiffness[dof] = servo.stiffness;
+      robot.hold_damping[dof] = servo.damping;
+    }
     arms_.push_back(std::move(arm));
   }
   for (std::size_t r = 0; r < robots_.size(); ++r) {
@@ -95,6 +113,7 @@ void BulletArmsWorld::set_robot_configuration(int arm, const Eigen::Ref<const Ei
   body.set_joint_velocities(Eigen::VectorXd::Zero(body.num_dofs()));
   read_state(robot);
   robot.q_hold = robot.q;
+  robot.qdot_hold.setZero();
   robot.dirty = true;
 }
 
@@ -182,6 +201,16 @@ void BulletArmsWorld::command(int arm, const ArmCommand& command) {
       break;
     }
   }
+  if (command.servo_q.size() > 0) {
+    TANDEM_CHECK(command.servo_q.size() == static_cast<Eigen::Index>(a.servo.size()),
+                 "one servo position per servo dof of the arm");
+    const bool with_velocity = command.servo_qdot.size() == command.servo_q.size();
+    for (std::size_t k = 0; k < a.servo.size(); ++k) {
+      const auto i = static_cast<Eigen::Index>(k);
+      robot.q_hold[a.servo[k]] = command.servo_q[i];
+      robot.qdot_hold[a.servo[k]] = with_velocity ? command.servo_qdot[i] : 0.0;
+    }
+  }
   robot.dirty = true;
 }
 
@@ -207,8 +236,8 @@ void BulletArmsWorld::step() {
       body.joint_velocities(robot.qdot);
       robot.tau_scratch = robot.tau;
       for (const int dof : robot.held) {
-        robot.tau_scratch[dof] +=
-            hold_.stiffness * (robot.q_hold[dof] - robot.q[dof]) - hold_.damping * robot.qdot[dof];
+        robot.tau_scratch[dof] += robot.hold_stiffness[dof] * (robot.q_hold[dof] - robot.q[dof]) +
+                                  robot.hold_damping[dof] * (robot.qdot_hold[dof] - robot.qdot[dof]);
       }
       body.add_joint_torques(robot.tau_scratch);
     } else {

@@ -14,6 +14,14 @@
 
 namespace tandem {
 
+/// A robot dof driven by a joint servo, a PD at every physics step towards a desired position
+/// and velocity: tau = stiffness (q_d - q) + damping (qdot_d - qdot).
+struct ServoDof {
+  std::string joint;          ///< a joint name of the robot's model
+  double stiffness = 2000.0;  ///< [N m/rad | N/m]
+  double damping = 100.0;     ///< [N m s/rad | N s/m]
+};
+
 /// One arm of a Bullet scene: a named chain of a scene robot, and the wrist F/T sensor that
 /// carries its tool.
 struct ArmSpec {
@@ -25,6 +33,10 @@ struct ArmSpec {
   ImpedanceFrame impedance_frame = ImpedanceFrame::kWorld;
   /// Joint-space damping on the chain dofs [N m s/rad].
   double joint_damping = 0.5;
+  /// Dofs of the robot outside the chain that the arm's commands move through the robot's joint
+  /// servo (a mobile platform's x, y and yaw): ArmCommand::servo_q and servo_qdot give their
+  /// desired positions and velocities, in this order.
+  std::vector<ServoDof> servo_dofs = {};
 };
 
 /// The EpisodeWorld of Bullet tasks: a built Scene whose arms are driven by Cartesian impedance
@@ -34,7 +46,9 @@ struct ArmSpec {
 ///
 /// The dofs of a robot that no arm commands (a platform, a hip, a head) are held at the positions
 /// of the last set_robot_configuration() by the robot's own joint servo, a PD at every physics
-/// step (`JointHold`), on top of the gravity term.
+/// step (`JointHold`), on top of the gravity term. An arm's ArmSpec::servo_dofs are driven by the
+/// same servo, with their own gains, towards the positions and velocities of the arm's last
+/// command that gave them (ArmCommand::servo_q), else held where they were set.
 ///
 /// Observation of an arm (ArmObservation): its chain's joint positions and velocities as
 /// Bullet integrates them, its TCP pose and twist in W from the robot model at its base pose,
@@ -84,6 +98,9 @@ class BulletArmsWorld final : public EpisodeWorld {
     Eigen::VectorXd tau;          // held over the tick's physics steps
     Eigen::VectorXd tau_scratch;  // one arm's or the gravity term
     Eigen::VectorXd q_hold;       // where the servo holds the dofs no arm commands
+    Eigen::VectorXd qdot_hold;    // and at what velocity (servo-driven dofs)
+    Eigen::VectorXd hold_stiffness;
+    Eigen::VectorXd hold_damping;
     std::vector<int> held;        // those dofs
     bool dirty = true;            // a command arrived since tau was summed
   };
@@ -96,7 +113,8 @@ class BulletArmsWorld final : public EpisodeWorld {
     std::vector<int> tool_links;  // the sensor's link and every link distal to it, with mass
     CartesianImpedanceParams impedance;
     CartesianTarget target;
-    Eigen::VectorXd tau;  // this arm's torques on its robot's dofs
+    Eigen::VectorXd tau;      // this arm's torques on its robot's dofs
+    std::vector<int> servo;  // robot dofs of ArmSpec::servo_dofs
   };
   void read_state(Robot& robot);
   void sum_torques(Robot& robot);

@@ -81,6 +81,10 @@ struct ArmCommand {
   Eigen::Vector3d damping_ns_per_m = Eigen::Vector3d::Constant(60.0);
   Eigen::Vector3d damping_nms_per_rad = Eigen::Vector3d::Constant(6.0);
   Eigen::VectorXd tau;  ///< kJointTorque: one torque per arm dof [N m | N].
+  /// Desired positions [rad | m] and velocities of the dofs the arm drives through its robot's
+  /// joint servo (a Bullet arm's ArmSpec::servo_dofs, in that order); empty: unchanged.
+  Eigen::VectorXd servo_q;
+  Eigen::VectorXd servo_qdot;
 };
 
 /// One arm's controller: its own DMP, learner and coupling. It never holds the world, another

@@ -1,0 +1,1011 @@
+// `carpet-carry`: two ARMAR-IIIs carry a soft carpet runner from a side table to a target table
+// (report 2.1, carrying a carpet with two robots). The carpet is a btSoftBody patch with a light
+// clamp bar anchored across each end; each robot stands beyond one end, grasps its bar with its
+// right hand (a weld once the hand is at the bar), lifts, drives its holonomic platform (x, y,
+// yaw) to the target table, lowers the carpet onto it and lets go.
+//
+// Each robot has its own controller (no central one): a discrete DMP of its platform pose (x, y,
+// yaw, driven through the platform's joint servo) and one of its hand position in W (Cartesian
+// impedance), both fitted from its own demonstration. The demonstrations follow the carpet's
+// planned pose from the side table to the target; the second robot's demonstration holds its
+// end `demo.distance_offset_m` closer to the first robot and `demo.height_offset_m` higher
+// during the carry (back on the plan when the carpet is set down), so that uncoupled the carpet
+// sags and tilts. Coupled, the robots pull their hands together through two virtual springs
+// (P2 eq 10): one on the horizontal distance between the hands (rest at the carpet's length less
+// `spring.slack_m`, the carpet held slightly taut), one on their height difference. Each robot
+// computes its own spring terms from its own hand and the peer's last message (the peer channel)
+// and adds them as velocity coupling (P2 eq 7) to both its platform's and its hand's DMP; `ilc`
+// also learns them over epochs as a feed-forward on the epoch's phase (current-iteration ILC,
+// P3 eq 10, the spring forces as its errors). Every epoch runs in a fresh world built before the
+// loop; what was learned stays in the controllers.
+//
+// Metrics per epoch (`cycles`; the run's are the last epoch's): `placement_error_m` (the carpet's
+// centre, the mean of its nodes, against the target in the horizontal plane, at the end of the
+// epoch), `yaw_error_deg` (the direction from one end's nodes to the other's against the
+// target's), `distance_error_rms_m` (horizontal hand distance against the springs' rest over
+// lift, carry and lowering), `height_diff_rms_m`, `min_clearance_m` (lowest carpet node above the
+// floor over lift, carry and lowering), `peak_anchor_force_n` (the largest force either wrist
+// reads from its carpet end while holding it), `carpet_touched_floor` (a node came within
+// `goal.floor_m` of the floor at any time), `grasped`. Run-level: `carpet_touched_floor` is 1 when
+// it happened in any epoch.
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <numbers>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "tandem/core/input_error.hpp"
+#include "tandem/engine/trace_recorder.hpp"
+#include "tandem/primitives/discrete_dmp.hpp"
+#include "tandem/primitives/dmp_fit.hpp"
+#include "tandem/primitives/ilc.hpp"
+#include "tandem/tasks/assets.hpp"
+#include "tandem/tasks/bullet_arms.hpp"
+#include "tandem/tasks/param_binding.hpp"
+#include "tandem/tasks/schema_pieces.hpp"
+#include "tandem/tasks/task.hpp"
+
+namespace tandem {
+
+namespace {
+
+enum class CarpetController { kUncoupled, kFeedback, kIlc };
+
+const ChoiceTable<CarpetController> kControllers{{"ilc", CarpetController::kIlc},
+                                                 {"fb", CarpetController::kFeedback},
+                                                 {"uncoupled", CarpetController::kUncoupled}};
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+// The clamp bar across each carpet end: along the carpet, across it (the carpet's width) and
+// up [m]. The hand grasps its middle from above.
+constexpr double kBarLengthM = 0.04;
+constexpr double kBarHeightM = 0.02;
+// The carpet's nodes start this far above the table top (its collision margin is 5 mm).
+constexpr double kCarpetLiftM = 0.006;
+// The robots' bases float this far above the floor: the platform's joints carry it, its wheels
+// are not modelled (no floor friction on the 100 kg platform).
+constexpr double kBaseZM = 0.01;
+// ARMAR-III's platform radius [m] (robots/armar3/armar3.urdf) and its platform joints' range.
+constexpr double kPlatformRadiusM = 0.35;
+constexpr double kPlatformLimitM = 5.0;
+
+struct CarpetCarryConfig {
+  WorldConfig world;
+  int epochs = 0;
+  double length_m = 0.0;
+  double width_m = 0.0;
+  double mass_kg = 0.0;
+  double node_spacing_m = 0.0;
+  double carpet_stiffness = 0.0;
+  double carpet_bending = 0.0;
+  double carpet_friction = 0.0;
+  double carpet_damping = 0.0;
+  double bar_mass_kg = 0.0;
+  double table_height_m = 0.0;
+  double target_x_m = 0.0;
+  double target_y_m = 0.0;
+  double target_yaw_deg = 0.0;
+  double reach_m = 0.0;
+  double reach_s = 0.0;
+  double close_s = 0.0;
+  double hold_s = 0.0;
+  double lift_s = 0.0;
+  double carry_s = 0.0;
+  double lower_s = 0.0;
+  double rest_s = 0.0;
+  double clearance_m = 0.0;
+  double grasp_height_m = 0.0;
+  double grasp_tolerance_m = 0.0;
+  double lift_m = 0.0;
+  double slack_m = 0.0;
+  double distance_offset_m = 0.0;
+  double height_offset_m = 0.0;
+  int kernels = 0;
+  double distance_spring_n_per_m = 0.0;
+  double height_spring_n_per_m = 0.0;
+  double coupling_gain_m_per_n = 0.0;
+  bool predict_peer = true;
+  int ilc_samples = 0;
+  double ilc_q = 0.0;
+  double ilc_learning_gain = 0.0;
+  int ilc_delay = 0;
+  ImpedanceConfig impedance;
+  double platform_stiffness_n_per_m = 0.0;
+  double platform_damping_ns_per_m = 0.0;
+  double yaw_stiffness_nm_per_rad = 0.0;
+  double yaw_damping_nms_per_rad = 0.0;
+  PeerChannelParams channel;
+  double goal_placement_m = 0.0;
+  double goal_yaw_deg = 0.0;
+  double goal_floor_m = 0.0;
+};
+
+ParamBinding<CarpetCarryConfig> make_binding() {
+  using C = CarpetCarryConfig;
+  const auto positive = ParamRange::positive();
+  const ParamRange seconds{0.0, 60.0, true, false};
+  ParamBinding<C> b;
+  b.include(&C::world, world_binding(WorldConfig{1e-3, 10, 500.0}, true));
+  b.integer("epochs", &C::epochs, 6, ParamRange::closed(1, 100),
+            "episodes, the world rebuilt for each; ILC learns from one to the next");
+  b.real("carpet.length_m", &C::length_m, 1.6, ParamRange::closed(0.6, 8.0), "m",
+         "carpet runner length between its end bars (refused when the robots cannot hold it)");
+  b.real("carpet.width_m", &C::width_m, 0.35, ParamRange::closed(0.1, 1.0), "m", "carpet width");
+  b.real("carpet.mass_kg", &C::mass_kg, 1.2, ParamRange::closed(0.05, 8.0), "kg",
+         "carpet mass, spread evenly over its nodes");
+  b.real("carpet.node_spacing_m", &C::node_spacing_m, 0.08, ParamRange::closed(0.02, 0.5), "m",
+         "distance between the soft body's nodes (at most, along length and width)");
+  b.real("carpet.stiffness", &C::carpet_stiffness, 0.9, {0.0, 1.0, false, true}, "",
+         "Bullet's linear stiffness kLST of the carpet's links");
+  b.real("carpet.bending", &C::carpet_bending, 0.2, {0.0, 1.0, false, true}, "",
+         "kLST of the carpet's bending links");
+  b.real("carpet.friction", &C::carpet_friction, 0.6, ParamRange::closed(0.0, 2.0), "",
+         "carpet friction (Bullet's kDF)");
+  b.real("carpet.damping", &C::carpet_damping, 0.01, {0.0, 1.0, true, false}, "",
+         "carpet velocity damping per step (Bullet's kDP)");
+  b.real("carpet.bar_mass_kg", &C::bar_mass_kg, 0.2, ParamRange::closed(0.01, 5.0), "kg",
+         "mass of each clamp bar across a carpet end (0.04 x width x 0.02 m)");
+  b.real("table.height_m", &C::table_height_m, 0.75, ParamRange::closed(0.4, 1.0), "m",
+         "height of the side table and of the target table");
+  b.real("target.x_m", &C::target_x_m, 0.3, ParamRange::closed(-10.0, 10.0), "m",
+         "carpet centre on the target table, from its centre on the side table, along x of W");
+  b.real("target.y_m", &C::target_y_m, 1.4, ParamRange::closed(-10.0, 10.0), "m",
+         "same along y of W");
+  b.real("target.yaw_deg", &C::target_yaw_deg, 20.0, ParamRange::closed(-180.0, 180.0), "deg",
+         "carpet heading on the target table, from its heading on the side table");
+  b.real("robot.reach_m", &C::reach_m, 0.45, ParamRange::closed(0.2, 0.8), "m",
+         "each platform's centre stands this far beyond its carpet end, along the carpet");
+  b.real("phase.reach_s", &C::reach_s, 1.2, seconds, "s",
+         "demonstration: hands from their start to above their bars");
+  b.real("phase.close_s", &C::close_s, 0.6, seconds, "s",
+         "demonstration: hands down onto the bars");
+  b.real("phase.hold_s", &C::hold_s, 0.4, seconds, "s",
+         "demonstration: hands still (on the bars: the grasp; after the carry: settling)");
+  b.real("phase.lift_s", &C::lift_s, 1.2, seconds, "s", "demonstration: lift the carpet");
+  b.real("phase.carry_s", &C::carry_s, 4.0, seconds, "s",
+         "demonstration: the platforms drive the carpet to the target table");
+  b.real("phase.lower_s", &C::lower_s, 1.4, seconds, "s",
+         "demonstration: lower the carpet onto the target table");
+  b.real("phase.rest_s", &C::rest_s, 0.6, seconds, "s",
+         "after the demonstration: the bars are released and the carpet rests");
+  b.real("grasp.clearance_m", &C::clearance_m, 0.06, ParamRange::closed(0.0, 0.3), "m",
+         "hands approach this far above their grasp points before closing in");
+  b.real("grasp.height_m", &C::grasp_height_m, 0.015, ParamRange::closed(0.0, 0.1), "m",
+         "the TCP grasps this far above the bar's top (the hand's bottom is 1 cm below the TCP)");
+  b.real("grasp.tolerance_m", &C::grasp_tolerance_m, 0.03, positive, "m",
+         "a hand grasps its bar once its TCP is this close to its grasp point");
+  b.real("demo.lift_m", &C::lift_m, 0.3, ParamRange::closed(0.05, 0.6), "m",
+         "the demonstrations lift the carpet ends this much above the table");
+  b.real("spring.slack_m", &C::slack_m, 0.03, ParamRange::closed(0.0, 0.5), "m",
+         "lifted, the hands are this much closer than the carpet's length (and the distance "
+         "spring's rest): the carpet hangs slightly taut");
+  b.real("demo.distance_offset_m", &C::distance_offset_m, 0.12, ParamRange::closed(-0.3, 0.3), "m",
+         "the second robot's demonstration holds its end this much closer to the first during "
+         "the carry (on the plan again when the carpet is set down)");
+  b.real("demo.height_offset_m", &C::height_offset_m, 0.08, ParamRange::closed(-0.2, 0.2), "m",
+         "and this much higher");
+  b.integer("dmp.kernels", &C::kernels, 120, ParamRange::closed(2, 600),
+            "Gaussian kernels per DMP DOF (platform and hand)");
+  b.real("spring.distance_n_per_m", &C::distance_spring_n_per_m, 400.0, positive, "N/m",
+         "virtual spring on the horizontal distance between the hands (P2 eq 10)");
+  b.real("spring.height_n_per_m", &C::height_spring_n_per_m, 400.0, positive, "N/m",
+         "virtual spring on the height difference of the hands (rest 0)");
+  b.real("coupling.gain_m_per_n", &C::coupling_gain_m_per_n, 0.05, ParamRange::closed(0.0, 10.0),
+         "m/N", "velocity coupling C = gain F_spring on each robot's platform and hand DMPs");
+  b.flag("coupling.predict", &C::predict_peer, true,
+         "extrapolate the peer's hand over the message's age with the velocity it sent");
+  b.integer("ilc.samples", &C::ilc_samples, 300, ParamRange::closed(2, 100000),
+            "ILC grid points over the epoch (P3 eq 9-10)");
+  b.real("ilc.q", &C::ilc_q, 0.99, {0.0, 1.0, true, true}, "", "ILC robustness filter Q");
+  b.real("ilc.learning_gain_m_per_n", &C::ilc_learning_gain, 0.05, ParamRange::closed(0.0, 10.0),
+         "m/N", "ILC learning gain L on the spring forces (P3 eq 9)");
+  b.integer("ilc.delay_samples", &C::ilc_delay, 2, ParamRange::closed(0, 100),
+            "ILC lead d in grid points of the error used for learning");
+  b.include(&C::impedance, impedance_binding("impedance", {1000.0, 1000.0, 100.0, 80.0, 2.0}));
+  b.real("platform.stiffness_n_per_m", &C::platform_stiffness_n_per_m, 40000.0, positive, "N/m",
+         "platform x and y servo stiffness");
+  b.real("platform.damping_ns_per_m", &C::platform_damping_ns_per_m, 4000.0, positive, "N s/m",
+         "platform x and y servo damping");
+  b.real("platform.yaw_stiffness_nm_per_rad", &C::yaw_stiffness_nm_per_rad, 8000.0, positive,
+         "N m/rad", "platform yaw servo stiffness");
+  b.real("platform.yaw_damping_nms_per_rad", &C::yaw_damping_nms_per_rad, 800.0, positive,
+         "N m s/rad", "platform yaw servo damping");
+  b.include(&C::channel, channel_binding());
+  b.real("goal.placement_m", &C::goal_placement_m, 0.03, positive, "m",
+         "goal: the carpet's centre ends at most this far from its target");
+  b.real("goal.yaw_deg", &C::goal_yaw_deg, 3.0, positive, "deg",
+         "goal: the carpet's heading ends at most this far from the target's");
+  b.real("goal.floor_m", &C::goal_floor_m, 0.02, positive, "m",
+         "the carpet touched the floor when a node came this close to it (goal: never)");
+  return b;
+}
+
+double minimum_jerk_blend(double s) {
+  s = std::clamp(s, 0.0, 1.0);
+  return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
+}
+
+// The timeline of the demonstrations and of an epoch [s from its start].
+struct Timeline {
+  double closed_s = 0.0;   // hands on the bars
+  double lift_at_s = 0.0;  // lift begins (coupling on)
+  double lifted_s = 0.0;   // carry begins
+  double carried_s = 0.0;  // carry done
+  double settled_s = 0.0;  // hold after the carry done, lowering begins
+  double lowered_s = 0.0;  // carpet set down: released (coupling off)
+  double end_s = 0.0;
+
+  explicit Timeline(const CarpetCarryConfig& c) {
+    closed_s = c.reach_s + c.close_s;
+    lift_at_s = closed_s + c.hold_s;
+    lifted_s = lift_at_s + c.lift_s;
+    carried_s = lifted_s + c.carry_s;
+    settled_s = carried_s + c.hold_s;
+    lowered_s = settled_s + c.lower_s;
+    end_s = lowered_s + c.rest_s;
+  }
+  // How far the carried part is on: 0 before the lift, 1 from lifted to settled, back to 0 when
+  // lowered (minimum jerk in between).
+  double lifted_fraction(double t_s) const {
+    if (t_s <= lift_at_s || t_s >= lowered_s) return 0.0;
+    if (t_s < lifted_s) return minimum_jerk_blend((t_s - lift_at_s) / (lifted_s - lift_at_s));
+    if (t_s <= settled_s) return 1.0;
+    return 1.0 - minimum_jerk_blend((t_s - settled_s) / (lowered_s - settled_s));
+  }
+  // How far the carry is on, 0 to 1.
+  double carry_fraction(double t_s) const {
+    if (t_s <= lifted_s) return 0.0;
+    if (t_s >= carried_s) return 1.0;
+    return minimum_jerk_blend((t_s - lifted_s) / (carried_s - lifted_s));
+  }
+  bool coupled(double t_s) const { return t_s >= lift_at_s && t_s < lowered_s; }
+};
+
+// The carpet's frame K: origin at its centre on the table top, x along its length, z up.
+struct PlanarPose {
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double yaw_rad = 0.0;
+  Eigen::Vector2d apply(const Eigen::Vector2d& p) const {
+    const double c = std::cos(yaw_rad);
+    const double s = std::sin(yaw_rad);
+    return {x_m + c * p.x() - s * p.y(), y_m + s * p.x() + c * p.y()};
+  }
+};
+
+// What the task knows of the carpet's plan, shared by both robots' demonstrations.
+struct CarpetPlan {
+  Timeline timeline;
+  double table_top_z_m = 0.0;
+  PlanarPose start;
+  PlanarPose target;
+  // The nominal horizontal distance of the hands at t (the distance spring's rest).
+  double length_m = 0.0;
+  double slack_m = 0.0;
+
+  CarpetPlan(const CarpetCarryConfig& c)
+      : timeline(c),
+        table_top_z_m(c.table_height_m),
+        target{c.target_x_m, c.target_y_m, c.target_yaw_deg * kDegToRad},
+        length_m(c.length_m),
+        slack_m(c.slack_m) {}
+
+  PlanarPose carpet_at(double t_s) const {
+    const double s = timeline.carry_fraction(t_s);
+    return {start.x_m + s * (target.x_m - start.x_m), start.y_m + s * (target.y_m - start.y_m),
+            start.yaw_rad + s * (target.yaw_rad - start.yaw_rad)};
+  }
+  double rest_distance_m(double t_s) const {
+    return length_m - slack_m * timeline.lifted_fraction(t_s);
+  }
+};
+
+// One robot's place in the carpet's frame: which end (side -1 at -x, +1 at +x), its platform's
+// pose in K, its TCP's start position in its platform frame P and its grasp point in K.
+struct RobotLayout {
+  double side = -1.0;
+  PlanarPose platform_K;
+  Eigen::Vector3d p_PTcp0 = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d R_PTcp0 = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d grasp_K = Eigen::Vector3d::Zero();
+};
+
+RobotLayout layout_robot(const CarpetCarryConfig& c, double side, const Eigen::Isometry3d& X_PTcp0) {
+  RobotLayout r;
+  r.side = side;
+  r.p_PTcp0 = X_PTcp0.translation();
+  r.R_PTcp0 = X_PTcp0.linear();
+  r.grasp_K = Eigen::Vector3d(side * 0.5 * c.length_m, 0.0,
+                              kBarHeightM + 0.0005 + c.grasp_height_m);
+  // Facing the carpet: the robot at -x looks along +x.
+  r.platform_K.yaw_rad = side < 0.0 ? 0.0 : std::numbers::pi;
+  // The grasp point sits `robot.reach_m` ahead of the platform's centre and level with the TCP's
+  // start (across), so that the hand reaches straight forward.
+  const PlanarPose facing{0.0, 0.0, r.platform_K.yaw_rad};
+  const Eigen::Vector2d offset_K = facing.apply(Eigen::Vector2d(c.reach_m, r.p_PTcp0.y()));
+  r.platform_K.x_m = r.grasp_K.x() - offset_K.x();
+  r.platform_K.y_m = r.grasp_K.y() - offset_K.y();
+  return r;
+}
+
+// A robot's demonstration sampled every dt_s from 0 to lowered_s: the platform's x, y, yaw and
+// the hand's position in W. Robot `offset` carries the second robot's deviation (distance and
+// height, on during the carry).
+struct Demonstration {
+  Eigen::MatrixXd platform;  // T x 3: x, y [m], yaw [rad] (joint values)
+  Eigen::MatrixXd hand;      // T x 3 in W
+};
+
+Demonstration demonstrate(const CarpetCarryConfig& c, const CarpetPlan& plan, const RobotLayout& r,
+                          bool deviates, double dt_s) {
+  const Timeline& tl = plan.timeline;
+  // The hand's path in K, without the deviation.
+  struct Via {
+    double t_s;
+    Eigen::Vector3d p_K;
+  };
+  const Eigen::Vector2d tcp0_K = r.platform_K.apply(r.p_PTcp0.head<2>());
+  const Eigen::Vector3d start_K(tcp0_K.x(), tcp0_K.y(), r.p_PTcp0.z() + kBaseZM - plan.table_top_z_m);
+  const Eigen::Vector3d above = r.grasp_K + Eigen::Vector3d(0.0, 0.0, c.clearance_m);
+  const Eigen::Vector3d lifted =
+      r.grasp_K + Eigen::Vector3d(-r.side * 0.5 * c.slack_m, 0.0, c.lift_m);
+  const Via via[] = {{0.0, start_K},          {c.reach_s, above},     {tl.closed_s, r.grasp_K},
+                     {tl.lift_at_s, r.grasp_K}, {tl.lifted_s, lifted}, {tl.settled_s, lifted},
+                     {tl.lowered_s, r.grasp_K}};
+  const int samples = static_cast<int>(std::lround(tl.lowered_s / dt_s)) + 1;
+  Demonstration demo{Eigen::MatrixXd(samples, 3), Eigen::MatrixXd(samples, 3)};
+  std::size_t segment = 1;
+  for (int i = 0; i < samples; ++i) {
+    const double t = std::min(i * dt_s, tl.lowered_s);
+    while (segment + 1 < std::size(via) && t > via[segment].t_s) ++segment;
+    const Via& a = via[segment - 1];
+    const Via& b = via[segment];
+    const double span = b.t_s - a.t_s;
+    const double blend = span > 0.0 ? minimum_jerk_blend((t - a.t_s) / span) : 1.0;
+    Eigen::Vector3d hand_K = a.p_K + blend * (b.p_K - a.p_K);
+    PlanarPose platform_K = r.platform_K;
+    if (deviates) {
+      // Towards the other end (along -side) and up, on while the carpet is carried.
+      const double f = tl.lifted_fraction(t);
+      hand_K.x() -= r.side * f * c.distance_offset_m;
+      hand_K.z() += f * c.height_offset_m;
+      platform_K.x_m -= r.side * f * c.distance_offset_m;
+    }
+    const PlanarPose carpet = plan.carpet_at(t);
+    const Eigen::Vector2d hand_W = carpet.apply(hand_K.head<2>());
+    const Eigen::Vector2d platform_W = carpet.apply(Eigen::Vector2d(platform_K.x_m, platform_K.y_m));
+    demo.hand.row(i) << hand_W.x(), hand_W.y(), plan.table_top_z_m + hand_K.z();
+    demo.platform.row(i) << platform_W.x(), platform_W.y(), carpet.yaw_rad + platform_K.yaw_rad;
+  }
+  return demo;
+}
+
+// One robot's controller: a DMP of its platform (x, y, yaw; the platform's joint servo follows
+// it) and a DMP of its right hand's position in W at its start orientation turned with the
+// platform (Cartesian impedance). Coupled, during lift, carry and lowering, two virtual springs
+// to the peer's hand (P2 eq 10) give velocity coupling along the hand-to-hand direction and in
+// height, added to the hand DMP and (horizontally) to the platform DMP; `ilc` adds what it learned
+// on the epoch's phase (P3 eq 10, the spring forces as the errors).
+class CarpetRobotController final : public ArmController {
+ public:
+  CarpetRobotController(const CarpetCarryConfig& c, const CarpetPlan& plan, CarpetController kind,
+                        DiscreteDmp platform, DiscreteDmp hand, const Eigen::Matrix3d& R_PTcp0,
+                        double dt_s)
+      : c_(c),
+        plan_(plan),
+        kind_(kind),
+        dt_s_(dt_s),
+        platform_(std::move(platform)),
+        hand_(std::move(hand)),
+        platform_state_(platform_.initial_state()),
+        hand_state_(hand_.initial_state()),
+        platform_workspace_(platform_.make_workspace()),
+        hand_workspace_(hand_.make_workspace()),
+        platform_coupling_(Eigen::VectorXd::Zero(3)),
+        hand_coupling_(Eigen::VectorXd::Zero(3)),
+        no_acceleration_coupling_(Eigen::VectorXd::Zero(3)),
+        error_(Eigen::VectorXd::Zero(2)),
+        coupling_(Eigen::VectorXd::Zero(2)),
+        R_PTcp0_(R_PTcp0),
+        ilc_(2, ilc_params(c)) {}
+
+  static IlcParams ilc_params(const CarpetCarryConfig& c) {
+    IlcParams p;
+    p.samples = c.ilc_samples;
+    p.q = c.ilc_q;
+    p.learning_gain = c.ilc_learning_gain;
+    p.feedback_gain = c.coupling_gain_m_per_n;
+    p.delay_samples = c.ilc_delay;
+    return p;
+  }
+
+  // A new epoch: both DMPs from their starts; the learned feed-forward stays.
+  void begin_epoch() {
+    platform_state_ = platform_.initial_state();
+    hand_state_ = hand_.initial_state();
+    error_.setZero();
+    coupling_.setZero();
+    distance_m_ = 0.0;
+  }
+  void end_epoch() {
+    if (kind_ == CarpetController::kIlc) ilc_.finish_trial();
+  }
+
+  void step(const ArmObservation& o, const PeerMessage* peer, ArmCommand& command) override {
+    tcp_W_ = o.X_WTcp.translation();
+    F_env_W_ = o.F_env_W.head<3>();
+    const double t_s = static_cast<double>(o.window_tick) * dt_s_;
+    const double epoch_start_s = o.time_s - t_s;
+    error_.setZero();
+    Eigen::Vector2d toward_peer = Eigen::Vector2d::Zero();
+    // A message sent before this epoch began comes from the previous epoch's world.
+    const bool heard = peer != nullptr && peer->sent_time_s >= epoch_start_s - 1e-9;
+    if (heard) {
+      const double age_s = c_.predict_peer ? o.time_s - peer->sent_time_s : 0.0;
+      const Eigen::Vector3d peer_W = peer->p_WC_W + age_s * peer->v_WC_W;
+      const Eigen::Vector2d delta = (peer_W - tcp_W_).head<2>();
+      distance_m_ = delta.norm();
+      if (distance_m_ > 1e-6) toward_peer = delta / distance_m_;
+      if (kind_ != CarpetController::kUncoupled && plan_.timeline.coupled(t_s)) {
+        // Stretched beyond the rest the spring pulls towards the peer; too close it pushes.
+        error_[0] = c_.distance_spring_n_per_m * (distance_m_ - plan_.rest_distance_m(t_s));
+        error_[1] = c_.height_spring_n_per_m * (peer_W.z() - tcp_W_.z());
+      }
+    }
+    coupling_.setZero();
+    if (kind_ == CarpetController::kIlc) {
+      // u = gain e + s(phase): the feedback of `fb` plus what was learned (P3 eq 10).
+      ilc_.step(o.window_phase, error_, coupling_);
+    } else if (kind_ == CarpetController::kFeedback) {
+      coupling_ = c_.coupling_gain_m_per_n * error_;
+    }
+    hand_coupling_[0] = coupling_[0] * toward_peer.x();
+    hand_coupling_[1] = coupling_[0] * toward_peer.y();
+    hand_coupling_[2] = coupling_[1];
+    platform_coupling_[0] = hand_coupling_[0];
+    platform_coupling_[1] = hand_coupling_[1];
+    platform_.step(platform_state_, dt_s_, platform_workspace_, platform_coupling_,
+                   no_acceleration_coupling_);
+    hand_.step(hand_state_, dt_s_, hand_workspace_, hand_coupling_, no_acceleration_coupling_);
+
+    const double yaw = platform_state_.y[2];
+    const double yaw_rate = (platform_state_.z[2] + platform_coupling_[2]) / platform_.tau_s();
+    command.mode = CommandMode::kImpedance;
+    command.X_WT.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_PTcp0_;
+    command.X_WT.translation() = hand_state_.y;
+    command.V_WT_W.head<3>() = (hand_state_.z + hand_coupling_) / hand_.tau_s();
+    command.V_WT_W.tail<3>() = Eigen::Vector3d(0.0, 0.0, yaw_rate);
+    c_.impedance.apply(command);
+    command.servo_q = platform_state_.y;
+    command.servo_qdot = (platform_state_.z + platform_coupling_) / platform_.tau_s();
+  }
+
+  const Eigen::Vector3d& tcp_W() const { return tcp_W_; }
+  const Eigen::Vector3d& F_env_W() const { return F_env_W_; }
+  const Eigen::VectorXd& desired_hand_W() const { return hand_state_.y; }
+  const Eigen::VectorXd& desired_platform() const { return platform_state_.y; }
+  // This tick's spring forces (distance, height) [N] and coupling terms [m].
+  const Eigen::VectorXd& spring_force_n() const { return error_; }
+  const Eigen::VectorXd& coupling() const { return coupling_; }
+
+ private:
+  const CarpetCarryConfig& c_;
+  const CarpetPlan& plan_;
+  CarpetController kind_;
+  double dt_s_;
+  DiscreteDmp platform_;
+  DiscreteDmp hand_;
+  DiscreteDmpState platform_state_;
+  DiscreteDmpState hand_state_;
+  DiscreteDmpWorkspace platform_workspace_;
+  DiscreteDmpWorkspace hand_workspace_;
+  Eigen::VectorXd platform_coupling_;
+  Eigen::VectorXd hand_coupling_;
+  Eigen::VectorXd no_acceleration_coupling_;
+  Eigen::VectorXd error_;
+  Eigen::VectorXd coupling_;
+  Eigen::Matrix3d R_PTcp0_;
+  Ilc ilc_;
+  Eigen::Vector3d tcp_W_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d F_env_W_ = Eigen::Vector3d::Zero();
+  double distance_m_ = 0.0;
+};
+
+// One epoch's world: the scene, its carpet and the two prepared grasps of the bars.
+struct CarpetWorld {
+  std::unique_ptr<BulletArmsWorld> arms;
+  SoftBodyHandle carpet;
+  std::array<GraspHandle, 2> grasps;
+};
+
+// The worlds of all epochs, built before the loop (so that nothing allocates in it), stepped one
+// after the other: epoch e runs in a fresh world e.
+class CarpetWorlds final : public EpisodeWorld {
+ public:
+  explicit CarpetWorlds(std::vector<CarpetWorld> worlds) : worlds_(std::move(worlds)) {}
+  Plant plant() const override { return Plant::kBullet; }
+  int arms() const override { return current().arms(); }
+  void observe(int arm, ArmObservation& observation) override {
+    current().observe(arm, observation);
+  }
+  void command(int arm, const ArmCommand& command) override { current().command(arm, command); }
+  void step() override { current().step(); }
+  const Status& status() const override { return current().status(); }
+  // The first epoch's world: a recording shows the first epoch.
+  const World* bullet_world() const override { return worlds_.front().arms->bullet_world(); }
+
+  BulletArmsWorld& current() { return *worlds_[static_cast<std::size_t>(epoch_)].arms; }
+  const BulletArmsWorld& current() const { return *worlds_[static_cast<std::size_t>(epoch_)].arms; }
+  const CarpetWorld& current_epoch() const { return worlds_[static_cast<std::size_t>(epoch_)]; }
+  int epoch() const { return epoch_; }
+  int epochs() const { return static_cast<int>(worlds_.size()); }
+  bool next() {
+    if (epoch_ + 1 >= epochs()) return false;
+    ++epoch_;
+    return true;
+  }
+
+ private:
+  std::vector<CarpetWorld> worlds_;
+  int epoch_ = 0;
+};
+
+// One epoch's grasps, trace and metrics. Each robot's hand grasps its bar at the first tick after
+// the hands closed in at which its TCP is within tolerance of its grasp point; both let go when
+// the carpet is set down.
+class CarpetCarryHooks final : public EpisodeHooks {
+ public:
+  CarpetCarryHooks(TraceRecorder& trace, const CarpetCarryConfig& c, const CarpetPlan& plan,
+                   double dt_s, CarpetWorlds& worlds, CarpetRobotController& first,
+                   CarpetRobotController& second, const Eigen::Vector3d& grasp_first_W,
+                   const Eigen::Vector3d& grasp_second_W)
+      : trace_(trace),
+        c_(c),
+        plan_(plan),
+        dt_s_(dt_s),
+        worlds_(worlds),
+        robot_{&first, &second},
+        grasp_point_{grasp_first_W, grasp_second_W},
+        cycles_(worlds.epochs(),
+                {"placement_error_m", "yaw_error_deg", "distance_error_rms_m", "height_diff_rms_m",
+                 "min_clearance_m", "peak_anchor_force_n", "carpet_touched_floor", "grasped"}) {
+    const char* names[2] = {"a", "b"};
+    for (int r = 0; r < 2; ++r) {
+      const std::string p = names[r];
+      col_[r][0] = trace.add_column(p + "_tcp_x_m");
+      col_[r][1] = trace.add_column(p + "_tcp_y_m");
+      col_[r][2] = trace.add_column(p + "_tcp_z_m");
+      col_[r][3] = trace.add_column(p + "_desired_x_m");
+      col_[r][4] = trace.add_column(p + "_desired_y_m");
+      col_[r][5] = trace.add_column(p + "_desired_z_m");
+      col_[r][6] = trace.add_column(p + "_platform_x_m");
+      col_[r][7] = trace.add_column(p + "_platform_y_m");
+      col_[r][8] = trace.add_column(p + "_platform_yaw_rad");
+      col_[r][9] = trace.add_column(p + "_distance_spring_n");
+      col_[r][10] = trace.add_column(p + "_height_spring_n");
+      col_[r][11] = trace.add_column(p + "_anchor_force_n");
+    }
+    col_epoch_ = trace.add_column("epoch");
+    col_distance_ = trace.add_column("hand_distance_m");
+    col_rest_ = trace.add_column("rest_distance_m");
+    col_low_ = trace.add_column("carpet_min_z_m");
+    col_cx_ = trace.add_column("carpet_x_m");
+    col_cy_ = trace.add_column("carpet_y_m");
+    col_held_ = trace.add_column("held");
+  }
+
+  void begin_epoch() {
+    epoch_ = worlds_.epoch();
+    for (CarpetRobotController* robot : robot_) robot->begin_epoch();
+    held_ = {false, false};
+    released_ = false;
+    grasped_ = {false, false};
+    touched_ = false;
+    distance_error_.clear();
+    height_diff_.clear();
+    min_clearance_m_ = std::numeric_limits<double>::infinity();
+    peak_force_n_ = 0.0;
+  }
+
+  Status after_tick(const ArmObservation& first_robot, bool recording) override {
+    const CarpetWorld& cw = worlds_.current_epoch();
+    World& w = worlds_.current().scene().world();
+    const double t = static_cast<double>(first_robot.window_tick) * dt_s_;
+    const Timeline& tl = plan_.timeline;
+    for (int r = 0; r < 2; ++r) {
+      if (!held_[r] && !released_ && t >= tl.closed_s && t < tl.lifted_s &&
+          (robot_[r]->tcp_W() - grasp_point_[r]).norm() <= c_.grasp_tolerance_m) {
+        w.engage(cw.grasps[static_cast<std::size_t>(r)]);
+        held_[r] = true;
+        grasped_[r] = true;
+      }
+    }
+    if (!released_ && t >= tl.lowered_s) {
+      for (int r = 0; r < 2; ++r) w.release(cw.grasps[static_cast<std::size_t>(r)]);
+      held_ = {false, false};
+      released_ = true;
+    }
+    double low_z = std::numeric_limits<double>::infinity();
+    const int nodes = w.soft_node_count(cw.carpet);
+    for (int n = 0; n < nodes; ++n) low_z = std::min(low_z, w.soft_node_position(cw.carpet, n).z());
+    if (low_z < c_.goal_floor_m) touched_ = true;
+    const Eigen::Vector3d& a = robot_[0]->tcp_W();
+    const Eigen::Vector3d& b = robot_[1]->tcp_W();
+    const double distance_m = (b - a).head<2>().norm();
+    const double rest_m = plan_.rest_distance_m(t);
+    if (tl.coupled(t)) {
+      distance_error_.add(distance_m - rest_m);
+      height_diff_.add(b.z() - a.z());
+      min_clearance_m_ = std::min(min_clearance_m_, low_z);
+    }
+    for (int r = 0; r < 2; ++r) {
+      if (held_[r]) peak_force_n_ = std::max(peak_force_n_, robot_[r]->F_env_W().norm());
+    }
+    if (recording) {
+      for (int r = 0; r < 2; ++r) {
+        const CarpetRobotController& robot = *robot_[r];
+        trace_.set(col_[r][0], robot.tcp_W().x());
+        trace_.set(col_[r][1], robot.tcp_W().y());
+        trace_.set(col_[r][2], robot.tcp_W().z());
+        trace_.set(col_[r][3], robot.desired_hand_W()[0]);
+        trace_.set(col_[r][4], robot.desired_hand_W()[1]);
+        trace_.set(col_[r][5], robot.desired_hand_W()[2]);
+        trace_.set(col_[r][6], robot.desired_platform()[0]);
+        trace_.set(col_[r][7], robot.desired_platform()[1]);
+        trace_.set(col_[r][8], robot.desired_platform()[2]);
+        trace_.set(col_[r][9], robot.spring_force_n()[0]);
+        trace_.set(col_[r][10], robot.spring_force_n()[1]);
+        trace_.set(col_[r][11], held_[r] ? robot.F_env_W().norm() : 0.0);
+      }
+      const Eigen::Vector2d centre = carpet_centre(w, cw.carpet);
+      trace_.set(col_epoch_, epoch_);
+      trace_.set(col_distance_, distance_m);
+      trace_.set(col_rest_, rest_m);
+      trace_.set(col_low_, low_z);
+      trace_.set(col_cx_, centre.x());
+      trace_.set(col_cy_, centre.y());
+      trace_.set(col_held_, (held_[0] ? 1.0 : 0.0) + (held_[1] ? 1.0 : 0.0));
+    }
+    return Status::ok();
+  }
+
+  void end_window(int window) override {
+    fill(cycles_[window]);
+    for (CarpetRobotController* robot : robot_) robot->end_epoch();
+    if (worlds_.next()) begin_epoch();
+  }
+
+  std::vector<MetricSet> cycles(int windows) { return cycles_.take(windows); }
+
+  // The mean of the carpet's nodes in the horizontal plane.
+  static Eigen::Vector2d carpet_centre(const World& w, SoftBodyHandle carpet) {
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    const int nodes = w.soft_node_count(carpet);
+    for (int n = 0; n < nodes; ++n) sum += w.soft_node_position(carpet, n).head<2>();
+    return sum / static_cast<double>(nodes);
+  }
+
+ private:
+  // The carpet's heading: from the mean of its first end's nodes to its other end's (the patch's
+  // nodes run along its length first, row by row across).
+  double carpet_yaw_rad(const World& w, SoftBodyHandle carpet) const {
+    const int nodes = w.soft_node_count(carpet);
+    const int along = nodes_along_;
+    Eigen::Vector2d first = Eigen::Vector2d::Zero();
+    Eigen::Vector2d last = Eigen::Vector2d::Zero();
+    for (int row = 0; row * along < nodes; ++row) {
+      first += w.soft_node_position(carpet, row * along).head<2>();
+      last += w.soft_node_position(carpet, row * along + along - 1).head<2>();
+    }
+    const Eigen::Vector2d d = last - first;
+    return std::atan2(d.y(), d.x());
+  }
+
+  void fill(MetricSet& m) {
+    const CarpetWorld& cw = worlds_.current_epoch();
+    World& w = worlds_.current().scene().world();
+    for (int r = 0; r < 2; ++r) w.release(cw.grasps[static_cast<std::size_t>(r)]);
+    const Eigen::Vector2d centre = carpet_centre(w, cw.carpet);
+    const Eigen::Vector2d target(plan_.target.x_m, plan_.target.y_m);
+    double yaw_error = carpet_yaw_rad(w, cw.carpet) - plan_.target.yaw_rad;
+    yaw_error = std::remainder(yaw_error, 2.0 * std::numbers::pi);
+    m.set("placement_error_m", (centre - target).norm());
+    m.set("yaw_error_deg", std::abs(yaw_error) / kDegToRad);
+    m.set("distance_error_rms_m", distance_error_.rms());
+    m.set("height_diff_rms_m", height_diff_.rms());
+    m.set("min_clearance_m", std::isfinite(min_clearance_m_) ? min_clearance_m_ : 0.0);
+    m.set("peak_anchor_force_n", peak_force_n_);
+    m.set("carpet_touched_floor", touched_ ? 1.0 : 0.0);
+    m.set("grasped", grasped_[0] && grasped_[1] ? 1.0 : 0.0);
+  }
+
+ public:
+  int nodes_along_ = 2;
+
+ private:
+  TraceRecorder& trace_;
+  const CarpetCarryConfig& c_;
+  const CarpetPlan& plan_;
+  double dt_s_;
+  CarpetWorlds& worlds_;
+  CarpetRobotController* robot_[2];
+  Eigen::Vector3d grasp_point_[2];
+  WindowMetrics cycles_;
+  std::array<bool, 2> held_ = {false, false};
+  std::array<bool, 2> grasped_ = {false, false};
+  bool released_ = false;
+  bool touched_ = false;
+  int epoch_ = 0;
+  int col_[2][12];
+  int col_epoch_;
+  int col_distance_;
+  int col_rest_;
+  int col_low_;
+  int col_cx_;
+  int col_cy_;
+  int col_held_;
+  WindowStats distance_error_;
+  WindowStats height_diff_;
+  double min_clearance_m_ = 0.0;
+  double peak_force_n_ = 0.0;
+};
+
+// ARMAR-III's start configuration: elbows bent, arms slightly out (as box-carry).
+Eigen::VectorXd start_configuration(const RobotModel& model, const PlanarPose& platform_W) {
+  Eigen::VectorXd q0 = model.neutral_configuration();
+  q0[model.dof_index("right_elbow").value] = -0.6;
+  q0[model.dof_index("left_elbow").value] = -0.6;
+  q0[model.dof_index("right_shoulder2").value] = 0.3;
+  q0[model.dof_index("left_shoulder2").value] = 0.3;
+  q0[model.dof_index("hip_pitch").value] = 0.1;
+  q0[model.dof_index("platform_x").value] = platform_W.x_m;
+  q0[model.dof_index("platform_y").value] = platform_W.y_m;
+  q0[model.dof_index("platform_yaw").value] = platform_W.yaw_rad;
+  return q0;
+}
+
+const char* const kRobotNames[2] = {"armar_a", "armar_b"};
+const char* const kSensorNames[2] = {"a_wrist", "b_wrist"};
+const char* const kBarNames[2] = {"bar_a", "bar_b"};
+
+class CarpetCarryTask final : public Task {
+ public:
+  CarpetCarryTask() : binding_(make_binding()) {
+    description_.name = "carpet-carry";
+    description_.description =
+        "two ARMAR-IIIs carry a soft carpet runner between tables, each robot under its own "
+        "platform and hand DMPs, coupled by virtual springs on hand distance and height and "
+        "learned over epochs with ILC (report 2.1)";
+    for (const auto& [name, value] : kControllers) description_.controllers.push_back(name);
+    description_.params = binding_.specs();
+  }
+
+  const TaskDescription& describe() const override { return description_; }
+
+  TaskResult run(const ParamSet& params, std::string_view controller,
+                 TaskContext& context) const override {
+    const CarpetCarryConfig c = binding_.read(params);
+    const CarpetPlan plan(c);
+    const Timeline& timeline = plan.timeline;
+    EpisodeClock clock = c.world.clock();
+    clock.ticks = clock.ticks_in(timeline.end_s);
+    const double dt_s = clock.control_dt_s();
+    if (timeline.lowered_s < 4.0 * dt_s || c.lift_s <= 0.0 || c.lower_s <= 0.0) {
+      throw InputError("phase.lift_s and phase.lower_s must be > 0 and the phases span at least 4 "
+                       "control ticks");
+    }
+    CarpetController kind = CarpetController::kIlc;
+    for (const auto& [name, value] : kControllers) {
+      if (name == controller) kind = value;
+    }
+    check_reach(c);
+
+    // The right hand's start pose in its platform's frame.
+    Eigen::Isometry3d X_PTcp0;
+    {
+      SceneSpec probe_spec = scene_spec(c, false);
+      std::vector<ArmSpec> probe_arms = arm_specs(c);
+      probe_arms.resize(1);
+      BulletArmsWorld probe(build_scene(probe_spec, *context.assets), probe_arms);
+      const Eigen::VectorXd q0 = start_configuration(*probe.scene().robot_model(kRobotNames[0]), {});
+      probe.set_robot_configuration(0, q0);
+      X_PTcp0 = Eigen::Translation3d(0.0, 0.0, -kBaseZM) * probe.tcp_pose(0);
+    }
+    const RobotLayout layout[2] = {layout_robot(c, -1.0, X_PTcp0), layout_robot(c, 1.0, X_PTcp0)};
+    check_layout(c, plan, layout);
+
+    DiscreteDmpParams dmp_params;
+    dmp_params.kernels = c.kernels;
+    dmp_params.amplitude_scaling = false;
+    std::vector<std::unique_ptr<CarpetRobotController>> robots;
+    Eigen::Vector3d grasp_W[2];
+    PlanarPose platform_start_W[2];
+    for (int r = 0; r < 2; ++r) {
+      const Demonstration demo = demonstrate(c, plan, layout[r], r == 1, dt_s);
+      DiscreteDmpFit platform = fit_discrete_dmp(dmp_params, demo.platform, dt_s);
+      DiscreteDmpFit hand = fit_discrete_dmp(dmp_params, demo.hand, dt_s);
+      robots.push_back(std::make_unique<CarpetRobotController>(
+          c, plan, kind, std::move(platform.dmp), std::move(hand.dmp), layout[r].R_PTcp0, dt_s));
+      const Eigen::Vector2d g = plan.start.apply(layout[r].grasp_K.head<2>());
+      grasp_W[r] = Eigen::Vector3d(g.x(), g.y(), plan.table_top_z_m + layout[r].grasp_K.z());
+      platform_start_W[r] = {demo.platform(0, 0), demo.platform(0, 1), demo.platform(0, 2)};
+    }
+
+    const int nodes_along = std::max(2, static_cast<int>(std::ceil(c.length_m / c.node_spacing_m)) + 1);
+    const int nodes_across = std::max(2, static_cast<int>(std::ceil(c.width_m / c.node_spacing_m)) + 1);
+    std::vector<CarpetWorld> epoch_worlds;
+    for (int epoch = 0; epoch < c.epochs; ++epoch) {
+      CarpetWorld cw;
+      cw.arms = std::make_unique<BulletArmsWorld>(build_scene(scene_spec(c, true), *context.assets),
+                                                  arm_specs(c), JointHold{});
+      for (int r = 0; r < 2; ++r) {
+        cw.arms->set_robot_configuration(
+            r, start_configuration(*cw.arms->scene().robot_model(kRobotNames[r]), platform_start_W[r]));
+      }
+      World& w = cw.arms->scene().world();
+      SoftPatchParams patch;
+      const double z = c.table_height_m + kCarpetLiftM;
+      patch.corner00_W = Eigen::Vector3d(-0.5 * c.length_m, -0.5 * c.width_m, z);
+      patch.corner10_W = Eigen::Vector3d(0.5 * c.length_m, -0.5 * c.width_m, z);
+      patch.corner01_W = Eigen::Vector3d(-0.5 * c.length_m, 0.5 * c.width_m, z);
+      patch.nodes_x = nodes_along;
+      patch.nodes_y = nodes_across;
+      patch.mass_kg = c.mass_kg;
+      patch.linear_stiffness = c.carpet_stiffness;
+      patch.bending_stiffness = c.carpet_bending;
+      patch.friction = c.carpet_friction;
+      patch.damping = c.carpet_damping;
+      cw.carpet = w.add_soft_patch("carpet", patch);
+      for (int r = 0; r < 2; ++r) {
+        const BodyHandle bar = cw.arms->scene().body(kBarNames[r]);
+        const double x = layout[r].side * 0.5 * c.length_m;
+        for (int k = 0; k < nodes_across; ++k) {
+          const double y = -0.5 * c.width_m + c.width_m * k / (nodes_across - 1);
+          w.anchor_soft_node(cw.carpet, Eigen::Vector3d(x, y, z), bar);
+        }
+        const MultiBodyHandle robot = cw.arms->scene().robot(kRobotNames[r]);
+        const int hand = w.multibody(robot).link_index("right_hand");
+        cw.grasps[static_cast<std::size_t>(r)] = w.prepare_grasp(robot, hand, bar);
+      }
+      epoch_worlds.push_back(std::move(cw));
+    }
+    CarpetWorlds worlds(std::move(epoch_worlds));
+    CarpetCarryHooks hooks(context.trace, c, plan, dt_s, worlds, *robots[0], *robots[1], grasp_W[0],
+                           grasp_W[1]);
+    hooks.nodes_along_ = nodes_along;
+    hooks.begin_epoch();
+    ArmController* const controllers[] = {robots[0].get(), robots[1].get()};
+    clock.ticks_per_window = clock.ticks;
+    clock.ticks *= c.epochs;
+
+    TaskResult result;
+    result.plant = Plant::kBullet;
+    const EpisodeStats stats =
+        run_episode(clock, worlds, controllers, c.channel, PeerTopology::pair(), hooks, context);
+    result.take(stats);
+    result.cycles = hooks.cycles(stats.windows);
+    bool touched_any = false;
+    for (const MetricSet& m : result.cycles) touched_any = touched_any || m.get("carpet_touched_floor") > 0.0;
+    if (!result.cycles.empty()) result.metrics = result.cycles.back();
+    result.metrics.set("carpet_touched_floor", touched_any ? 1.0 : 0.0);
+    if (result.status.is_ok()) {
+      result.status = check_goals(result.metrics,
+                                  {{"carpet_touched_floor", 0.0, "goal.floor_m"},
+                                   {"placement_error_m", c.goal_placement_m, "goal.placement_m"},
+                                   {"yaw_error_deg", c.goal_yaw_deg, "goal.yaw_deg"}});
+    }
+    return result;
+  }
+
+ private:
+  // Refuses, before anything is built, a carpet the two robots cannot hold: hanging between
+  // hands lifted `demo.lift_m` above the table and `spring.slack_m` closer than its length, a
+  // carpet of length L sags about sqrt(3 L slack / 8) (a shallow parabola of arc length L); its
+  // middle must stay above the table tops by a quarter of the lift.
+  static void check_reach(const CarpetCarryConfig& c) {
+    const double allowed_sag_m = 0.75 * c.lift_m;
+    if (c.slack_m > 0.0) {
+      const double max_length_m = 8.0 * allowed_sag_m * allowed_sag_m / (3.0 * c.slack_m);
+      if (c.length_m > max_length_m) {
+        throw InputError("carpet.length_m must be at most " + format_double(max_length_m) +
+                         " m, got " + format_double(c.length_m) +
+                         ": longer than the robots can hold (held " + format_double(c.slack_m) +
+                         " m slack (spring.slack_m) and lifted " + format_double(c.lift_m) +
+                         " m (demo.lift_m), its middle would sag onto the tables)");
+      }
+    }
+  }
+
+  // Refuses a target the platforms cannot reach (their joints' +-5 m range) and a layout whose
+  // platforms would stand on the tables.
+  static void check_layout(const CarpetCarryConfig& c, const CarpetPlan& plan,
+                           const RobotLayout (&layout)[2]) {
+    const double table_end_m = 0.5 * c.length_m + kBarLengthM;
+    for (const RobotLayout& r : layout) {
+      if (std::abs(r.platform_K.x_m) - kPlatformRadiusM < table_end_m + 0.01) {
+        throw InputError("robot.reach_m must be at least " +
+                         format_double(kPlatformRadiusM + kBarLengthM - 0.5 * kBarLengthM + 0.01) +
+                         " m, got " + format_double(c.reach_m) +
+                         ": the platforms would stand against the tables");
+      }
+      for (const PlanarPose& carpet : {plan.start, plan.target}) {
+        const Eigen::Vector2d p = carpet.apply(Eigen::Vector2d(r.platform_K.x_m, r.platform_K.y_m));
+        const double reach = std::max(std::abs(p.x()), std::abs(p.y()));
+        if (reach > kPlatformLimitM) {
+          throw InputError("target out of reach: a platform would drive to (" +
+                           format_double(p.x()) + ", " + format_double(p.y()) +
+                           ") m, beyond its joints' range of " + format_double(kPlatformLimitM) +
+                           " m (target.x_m " + format_double(c.target_x_m) + ", target.y_m " +
+                           format_double(c.target_y_m) + ", carpet.length_m " +
+                           format_double(c.length_m) + ")");
+        }
+      }
+    }
+  }
+
+  static std::vector<ArmSpec> arm_specs(const CarpetCarryConfig& c) {
+    std::vector<ArmSpec> specs;
+    for (int r = 0; r < 2; ++r) {
+      ArmSpec arm{kRobotNames[r], "right_arm", kSensorNames[r]};
+      arm.servo_dofs = {{"platform_x", c.platform_stiffness_n_per_m, c.platform_damping_ns_per_m},
+                        {"platform_y", c.platform_stiffness_n_per_m, c.platform_damping_ns_per_m},
+                        {"platform_yaw", c.yaw_stiffness_nm_per_rad, c.yaw_damping_nms_per_rad}};
+      specs.push_back(std::move(arm));
+    }
+    return specs;
+  }
+
+  static SceneSpec scene_spec(const CarpetCarryConfig& c, bool with_carpet) {
+    SceneSpec spec;
+    spec.world.step_s = c.world.physics_dt_s;
+    spec.world.solver_iterations = c.world.solver_iterations;
+    for (int r = 0; r < 2; ++r) {
+      spec.robots.push_back({kRobotNames[r], "robots/armar3/armar3.urdf",
+                             Eigen::Isometry3d(Eigen::Translation3d(0.0, 0.0, kBaseZM)), true, {}});
+      spec.sensors.push_back({kSensorNames[r], kRobotNames[r], "right_hand"});
+      if (!with_carpet) break;
+    }
+    if (!with_carpet) return spec;
+    ContactMaterial material;
+    material.friction = 0.6;
+    const Eigen::Vector3d table_size(c.length_m + 2.0 * kBarLengthM, c.width_m + 0.15,
+                                     c.table_height_m);
+    const PlanarPose tables[2] = {{}, {c.target_x_m, c.target_y_m, c.target_yaw_deg * kDegToRad}};
+    const char* const table_names[2] = {"side_table", "target_table"};
+    for (int t = 0; t < 2; ++t) {
+      BodySpec table;
+      table.name = table_names[t];
+      table.size_m = table_size;
+      table.mass_kg = 0.0;
+      table.X_WB = Eigen::Translation3d(tables[t].x_m, tables[t].y_m, 0.5 * c.table_height_m) *
+                   Eigen::AngleAxisd(tables[t].yaw_rad, Eigen::Vector3d::UnitZ());
+      table.material = material;
+      spec.bodies.push_back(table);
+    }
+    for (int r = 0; r < 2; ++r) {
+      BodySpec bar;
+      bar.name = kBarNames[r];
+      bar.size_m = Eigen::Vector3d(kBarLengthM, c.width_m, kBarHeightM);
+      bar.mass_kg = c.bar_mass_kg;
+      bar.X_WB.translation() = Eigen::Vector3d((r == 0 ? -0.5 : 0.5) * c.length_m, 0.0,
+                                               c.table_height_m + 0.5 * kBarHeightM + 0.0005);
+      bar.material = material;
+      spec.bodies.push_back(bar);
+    }
+    return spec;
+  }
+
+  ParamBinding<CarpetCarryConfig> binding_;
+  TaskDescription description_;
+};
+
+}  // namespace
+
+std::unique_ptr<Task> make_carpet_carry_task() { return std::make_unique<CarpetCarryTask>(); }
+
+}  // namespace tandem
