@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <string>
 
 #include "tandem/core/input_error.hpp"
 #include "tandem/engine/trace_recorder.hpp"
@@ -158,6 +159,88 @@ TEST(BulletArms, UnknownNamesAreInputErrors) {
   EXPECT_THROW(make({"nobody", "arm", "wrist"}), InputError);
   EXPECT_THROW(make({"lwr", "no_chain", "wrist"}), InputError);
   EXPECT_THROW(make({"lwr", "arm", "no_sensor"}), InputError);
+}
+
+// Drives the platform along x at a constant speed through the arm's servo dofs, the hand carried
+// along with it.
+class DriveController final : public ArmController {
+ public:
+  explicit DriveController(double speed_m_per_s) : speed_m_per_s_(speed_m_per_s) {}
+  void step(const ArmObservation& o, const PeerMessage*, ArmCommand& command) override {
+    if (o.tick == 0) start_ = o.X_WTcp;
+    last_ = o;
+    const double x_m = speed_m_per_s_ * o.time_s;
+    command.mode = CommandMode::kImpedance;
+    command.X_WT = start_;
+    command.X_WT.translation().x() += x_m;
+    // The impedance damps the chain's own twist, relative to the torso, which the platform
+    // carries along: zero here.
+    command.V_WT_W.setZero();
+    command.damping_nms_per_rad = Eigen::Vector3d::Constant(2.0);
+    command.servo_q = Eigen::Vector3d(x_m, 0.0, 0.0);
+    command.servo_qdot = Eigen::Vector3d(speed_m_per_s_, 0.0, 0.0);
+  }
+  double speed_m_per_s_;
+  Eigen::Isometry3d start_ = Eigen::Isometry3d::Identity();
+  ArmObservation last_;
+};
+
+TEST(BulletArms, AnArmsServoDofsFollowItsCommands) {
+  SceneSpec spec;
+  spec.robots.push_back(
+      {"armar", "robots/armar3/armar3.urdf",
+       Eigen::Isometry3d(Eigen::Translation3d(0.0, 0.0, 0.01)), true, {}});
+  spec.sensors.push_back({"right_wrist", "armar", "right_hand"});
+  ArmSpec arm{"armar", "right_arm", "right_wrist"};
+  arm.servo_dofs = {{"platform_x", 40000.0, 4000.0},
+                    {"platform_y", 40000.0, 4000.0},
+                    {"platform_yaw", 8000.0, 800.0}};
+  BulletArmsWorld world(build_scene(spec, assets()), {arm});
+  const RobotModel& model = *world.scene().robot_model("armar");
+  Eigen::VectorXd q0 = model.neutral_configuration();
+  q0[model.dof_index("right_elbow").value] = -0.6;
+  q0[model.dof_index("right_shoulder2").value] = 0.3;
+  world.set_robot_configuration(0, q0);
+  DriveController drive(0.3);
+  ArmController* const arms[] = {&drive};
+  const EpisodeStats stats = run(world, arms, 2.0);
+  ASSERT_TRUE(stats.status.is_ok()) << stats.status.to_string();
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(model.num_dofs());
+  world.scene().world().multibody(world.scene().robot("armar")).joint_positions(q);
+  // The servo's PD with the velocity fed forward (omega 15 rad/s, damping ratio 0.8 on the
+  // robot's 165 kg) tracks a constant speed once the start's transient (a few 0.1 s) died out:
+  // at 2 s the platform is where the last command put it, to the tick's 2 ms of travel (0.6 mm).
+  const double commanded_m = 0.3 * (2.0 - 2e-3);
+  EXPECT_NEAR(q[model.dof_index("platform_x").value], commanded_m, 2e-3);
+  EXPECT_NEAR(q[model.dof_index("platform_y").value], 0.0, 1e-4);
+  EXPECT_NEAR(q[model.dof_index("platform_yaw").value], 0.0, 1e-4);
+  // The hand went along, its pose in W tracked to a few millimetres (the arm's impedance of
+  // 1000 N/m against the hand's share of the servo's pull).
+  EXPECT_NEAR(drive.last_.X_WTcp.translation().x() - drive.start_.translation().x(), commanded_m,
+              5e-3);
+  // The observed twist is the hand's in W, the platform's motion included.
+  EXPECT_NEAR(drive.last_.V_WTcp_W.x(), 0.3, 0.01);
+}
+
+TEST(BulletArms, ServoDofsMustBeJointsOutsideTheChain) {
+  SceneSpec spec;
+  spec.robots.push_back({"armar", "robots/armar3/armar3.urdf", Eigen::Isometry3d::Identity(),
+                         true, {}});
+  spec.sensors.push_back({"right_wrist", "armar", "right_hand"});
+  auto message = [&](const std::string& joint) -> std::string {
+    ArmSpec arm{"armar", "right_arm", "right_wrist"};
+    arm.servo_dofs = {{joint, 1000.0, 100.0}};
+    try {
+      BulletArmsWorld world(build_scene(spec, assets()), {arm});
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "no InputError";
+  };
+  EXPECT_EQ(message("wheel"),
+            "arm 0 (robot 'armar'): servo dof 'wheel' is no movable joint of the robot");
+  EXPECT_EQ(message("right_elbow"),
+            "arm 0 (robot 'armar'): servo dof 'right_elbow' is in chain 'right_arm'");
 }
 
 }  // namespace

@@ -24,10 +24,10 @@
 // epoch), `yaw_error_deg` (the direction from one end's nodes to the other's against the
 // target's), `distance_error_rms_m` (horizontal hand distance against the springs' rest over
 // lift, carry and lowering), `height_diff_rms_m`, `min_clearance_m` (lowest carpet node above the
-// floor over lift, carry and lowering), `peak_anchor_force_n` (the largest force either wrist
-// reads from its carpet end while holding it), `carpet_touched_floor` (a node came within
-// `goal.floor_m` of the floor at any time), `grasped`. Run-level: `carpet_touched_floor` is 1 when
-// it happened in any epoch.
+// floor while it is carried, from lifted until lowering begins), `peak_anchor_force_n` (the largest force
+// either wrist reads from its carpet end over lift, carry and lowering, low-passed with a 20 ms
+// time constant), `carpet_touched_floor` (a node came within `goal.floor_m` of the floor at any
+// time), `grasped`. Run-level: `carpet_touched_floor` is 1 when it happened in any epoch.
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
@@ -73,6 +73,8 @@ constexpr double kBaseZM = 0.01;
 // ARMAR-III's platform radius [m] (robots/armar3/armar3.urdf) and its platform joints' range.
 constexpr double kPlatformRadiusM = 0.35;
 constexpr double kPlatformLimitM = 5.0;
+// Time constant of the low-pass on the wrist force behind `peak_anchor_force_n` [s].
+constexpr double kForceFilterS = 0.02;
 
 struct CarpetCarryConfig {
   WorldConfig world;
@@ -123,6 +125,7 @@ struct CarpetCarryConfig {
   double goal_placement_m = 0.0;
   double goal_yaw_deg = 0.0;
   double goal_floor_m = 0.0;
+  double goal_distance_rms_m = 0.0;
 };
 
 ParamBinding<CarpetCarryConfig> make_binding() {
@@ -138,7 +141,7 @@ ParamBinding<CarpetCarryConfig> make_binding() {
   b.real("carpet.width_m", &C::width_m, 0.35, ParamRange::closed(0.1, 1.0), "m", "carpet width");
   b.real("carpet.mass_kg", &C::mass_kg, 1.2, ParamRange::closed(0.05, 8.0), "kg",
          "carpet mass, spread evenly over its nodes");
-  b.real("carpet.node_spacing_m", &C::node_spacing_m, 0.08, ParamRange::closed(0.02, 0.5), "m",
+  b.real("carpet.node_spacing_m", &C::node_spacing_m, 0.1, ParamRange::closed(0.02, 0.5), "m",
          "distance between the soft body's nodes (at most, along length and width)");
   b.real("carpet.stiffness", &C::carpet_stiffness, 0.9, {0.0, 1.0, false, true}, "",
          "Bullet's linear stiffness kLST of the carpet's links");
@@ -175,7 +178,7 @@ ParamBinding<CarpetCarryConfig> make_binding() {
          "after the demonstration: the bars are released and the carpet rests");
   b.real("grasp.clearance_m", &C::clearance_m, 0.06, ParamRange::closed(0.0, 0.3), "m",
          "hands approach this far above their grasp points before closing in");
-  b.real("grasp.height_m", &C::grasp_height_m, 0.015, ParamRange::closed(0.0, 0.1), "m",
+  b.real("grasp.height_m", &C::grasp_height_m, 0.03, ParamRange::closed(0.0, 0.1), "m",
          "the TCP grasps this far above the bar's top (the hand's bottom is 1 cm below the TCP)");
   b.real("grasp.tolerance_m", &C::grasp_tolerance_m, 0.03, positive, "m",
          "a hand grasps its bar once its TCP is this close to its grasp point");
@@ -199,10 +202,10 @@ ParamBinding<CarpetCarryConfig> make_binding() {
          "m/N", "velocity coupling C = gain F_spring on each robot's platform and hand DMPs");
   b.flag("coupling.predict", &C::predict_peer, true,
          "extrapolate the peer's hand over the message's age with the velocity it sent");
-  b.integer("ilc.samples", &C::ilc_samples, 300, ParamRange::closed(2, 100000),
+  b.integer("ilc.samples", &C::ilc_samples, 100, ParamRange::closed(2, 100000),
             "ILC grid points over the epoch (P3 eq 9-10)");
   b.real("ilc.q", &C::ilc_q, 0.99, {0.0, 1.0, true, true}, "", "ILC robustness filter Q");
-  b.real("ilc.learning_gain_m_per_n", &C::ilc_learning_gain, 0.05, ParamRange::closed(0.0, 10.0),
+  b.real("ilc.learning_gain_m_per_n", &C::ilc_learning_gain, 0.03, ParamRange::closed(0.0, 10.0),
          "m/N", "ILC learning gain L on the spring forces (P3 eq 9)");
   b.integer("ilc.delay_samples", &C::ilc_delay, 2, ParamRange::closed(0, 100),
             "ILC lead d in grid points of the error used for learning");
@@ -222,6 +225,8 @@ ParamBinding<CarpetCarryConfig> make_binding() {
          "goal: the carpet's heading ends at most this far from the target's");
   b.real("goal.floor_m", &C::goal_floor_m, 0.02, positive, "m",
          "the carpet touched the floor when a node came this close to it (goal: never)");
+  b.real("goal.distance_rms_m", &C::goal_distance_rms_m, 0.05, positive, "m",
+         "goal: the hands' distance stays this close (rms) to the springs' rest while carrying");
   return b;
 }
 
@@ -473,16 +478,30 @@ class CarpetRobotController final : public ArmController {
                    no_acceleration_coupling_);
     hand_.step(hand_state_, dt_s_, hand_workspace_, hand_coupling_, no_acceleration_coupling_);
 
-    const double yaw = platform_state_.y[2];
-    const double yaw_rate = (platform_state_.z[2] + platform_coupling_[2]) / platform_.tau_s();
     command.mode = CommandMode::kImpedance;
-    command.X_WT.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_PTcp0_;
+    command.X_WT.linear() =
+        Eigen::AngleAxisd(platform_state_.y[2], Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+        R_PTcp0_;
     command.X_WT.translation() = hand_state_.y;
-    command.V_WT_W.head<3>() = (hand_state_.z + hand_coupling_) / hand_.tau_s();
-    command.V_WT_W.tail<3>() = Eigen::Vector3d(0.0, 0.0, yaw_rate);
-    c_.impedance.apply(command);
     command.servo_q = platform_state_.y;
     command.servo_qdot = (platform_state_.z + platform_coupling_) / platform_.tau_s();
+    // The arm's twist is its chain's own, relative to the torso that the platform carries: the
+    // hand's velocity in W less what the platform's motion gives it; the hand keeps its
+    // orientation relative to the platform.
+    const Eigen::Vector3d v_WHand = (hand_state_.z + hand_coupling_) / hand_.tau_s();
+    command.V_WT_W.head<3>() = v_WHand - platform_velocity_W(hand_state_.y);
+    command.V_WT_W.tail<3>().setZero();
+    c_.impedance.apply(command);
+  }
+
+  // The velocity in W of a point p_W carried by the platform at its planned motion.
+  Eigen::Vector3d platform_velocity_W(const Eigen::Vector3d& p_W) const {
+    const double tau_s = platform_.tau_s();
+    const Eigen::Vector3d v((platform_state_.z[0] + platform_coupling_[0]) / tau_s,
+                            (platform_state_.z[1] + platform_coupling_[1]) / tau_s, 0.0);
+    const double yaw_rate = (platform_state_.z[2] + platform_coupling_[2]) / tau_s;
+    const Eigen::Vector3d r(p_W.x() - platform_state_.y[0], p_W.y() - platform_state_.y[1], 0.0);
+    return v + Eigen::Vector3d(-yaw_rate * r.y(), yaw_rate * r.x(), 0.0);
   }
 
   const Eigen::Vector3d& tcp_W() const { return tcp_W_; }
@@ -610,6 +629,7 @@ class CarpetCarryHooks final : public EpisodeHooks {
     height_diff_.clear();
     min_clearance_m_ = std::numeric_limits<double>::infinity();
     peak_force_n_ = 0.0;
+    filtered_force_n_ = {0.0, 0.0};
   }
 
   Status after_tick(const ArmObservation& first_robot, bool recording) override {
@@ -641,10 +661,14 @@ class CarpetCarryHooks final : public EpisodeHooks {
     if (tl.coupled(t)) {
       distance_error_.add(distance_m - rest_m);
       height_diff_.add(b.z() - a.z());
-      min_clearance_m_ = std::min(min_clearance_m_, low_z);
     }
+    if (t >= tl.lifted_s && t < tl.settled_s) min_clearance_m_ = std::min(min_clearance_m_, low_z);
     for (int r = 0; r < 2; ++r) {
-      if (held_[r]) peak_force_n_ = std::max(peak_force_n_, robot_[r]->F_env_W().norm());
+      // The wrist reading low-passed (first order, kForceFilterS): single-step spikes of the
+      // contact solver are not what the carpet's end pulls with.
+      const double force_n = held_[r] ? robot_[r]->F_env_W().norm() : 0.0;
+      filtered_force_n_[r] += std::min(1.0, dt_s_ / kForceFilterS) * (force_n - filtered_force_n_[r]);
+      if (held_[r] && tl.coupled(t)) peak_force_n_ = std::max(peak_force_n_, filtered_force_n_[r]);
     }
     if (recording) {
       for (int r = 0; r < 2; ++r) {
@@ -660,7 +684,7 @@ class CarpetCarryHooks final : public EpisodeHooks {
         trace_.set(col_[r][8], robot.desired_platform()[2]);
         trace_.set(col_[r][9], robot.spring_force_n()[0]);
         trace_.set(col_[r][10], robot.spring_force_n()[1]);
-        trace_.set(col_[r][11], held_[r] ? robot.F_env_W().norm() : 0.0);
+        trace_.set(col_[r][11], filtered_force_n_[r]);
       }
       const Eigen::Vector2d centre = carpet_centre(w, cw.carpet);
       trace_.set(col_epoch_, epoch_);
@@ -753,6 +777,7 @@ class CarpetCarryHooks final : public EpisodeHooks {
   WindowStats height_diff_;
   double min_clearance_m_ = 0.0;
   double peak_force_n_ = 0.0;
+  std::array<double, 2> filtered_force_n_ = {0.0, 0.0};
 };
 
 // ARMAR-III's start configuration: elbows bent, arms slightly out (as box-carry).
@@ -897,7 +922,9 @@ class CarpetCarryTask final : public Task {
       result.status = check_goals(result.metrics,
                                   {{"carpet_touched_floor", 0.0, "goal.floor_m"},
                                    {"placement_error_m", c.goal_placement_m, "goal.placement_m"},
-                                   {"yaw_error_deg", c.goal_yaw_deg, "goal.yaw_deg"}});
+                                   {"yaw_error_deg", c.goal_yaw_deg, "goal.yaw_deg"},
+                                   {"distance_error_rms_m", c.goal_distance_rms_m,
+                                    "goal.distance_rms_m"}});
     }
     return result;
   }
@@ -910,7 +937,9 @@ class CarpetCarryTask final : public Task {
   static void check_reach(const CarpetCarryConfig& c) {
     const double allowed_sag_m = 0.75 * c.lift_m;
     if (c.slack_m > 0.0) {
-      const double max_length_m = 8.0 * allowed_sag_m * allowed_sag_m / (3.0 * c.slack_m);
+      // To the millimetre below (so that 4.4999... reads 4.5).
+      const double max_length_m =
+          std::floor(8.0 * allowed_sag_m * allowed_sag_m / (3.0 * c.slack_m) * 1e3 + 1e-6) * 1e-3;
       if (c.length_m > max_length_m) {
         throw InputError("carpet.length_m must be at most " + format_double(max_length_m) +
                          " m, got " + format_double(c.length_m) +
@@ -973,8 +1002,11 @@ class CarpetCarryTask final : public Task {
     if (!with_carpet) return spec;
     ContactMaterial material;
     material.friction = 0.6;
-    const Eigen::Vector3d table_size(c.length_m + 2.0 * kBarLengthM, c.width_m + 0.15,
-                                     c.table_height_m);
+    // Wide enough that the carpet's edges lie well inside the table top: Bullet's soft-rigid
+  // collision reads a sparse distance field of 0.25 m cells, which lets nodes near a box's edge
+  // sink into it.
+  const Eigen::Vector3d table_size(c.length_m + 2.0 * kBarLengthM, c.width_m + 0.6,
+                                   c.table_height_m);
     const PlanarPose tables[2] = {{}, {c.target_x_m, c.target_y_m, c.target_yaw_deg * kDegToRad}};
     const char* const table_names[2] = {"side_table", "target_table"};
     for (int t = 0; t < 2; ++t) {

@@ -56,6 +56,11 @@ struct ArmSpec {
 /// reading minus the tool's known static weight (its links' URDF masses and centres of mass),
 /// negated, moved to the TCP and rotated into W. The tool's inertia is not compensated: an
 /// accelerating tool reads -m a, as on a robot.
+///
+/// The observed TCP twist is the TCP's in W, every moving dof of the robot included; the twist the
+/// impedance damps towards is the chain's own, relative to the chain's root link, so a controller
+/// whose platform moves (ArmSpec::servo_dofs) subtracts the platform's part from the TCP twist it
+/// commands.
 /// Gains of the joint servo that holds a robot's dofs that no arm commands.
 struct JointHold {
   double stiffness = 2000.0;  ///< [N m/rad | N/m]

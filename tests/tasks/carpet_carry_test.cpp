@@ -1,0 +1,134 @@
+// The `carpet-carry` task: two ARMAR-IIIs carry a soft carpet runner from a side table to a
+// target table, each robot under its own controller, coupled only through the peer channel by
+// virtual springs on the hands' distance and height (report 2.1). Uncoupled, the second robot's
+// demonstration lets the carpet sag and tilt while it is carried; the springs' feedback takes
+// most of that away and ILC the rest over epochs, and the carpet lands on its target.
+#include <gtest/gtest.h>
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "tandem/core/input_error.hpp"
+#include "tandem/engine/trace_recorder.hpp"
+#include "tandem/tasks/runner.hpp"
+#include "tandem/tasks/scenario.hpp"
+#include "tandem/tasks/task_registry.hpp"
+
+namespace tandem {
+namespace {
+
+RunOutcome run_carpet(const std::string& controller,
+                      const std::map<std::string, std::string>& set = {}, std::uint64_t seed = 1) {
+  const TaskRegistry registry = make_builtin_registry();
+  const Task& task = registry.get("carpet-carry");
+  std::vector<ParamOverride> overrides;
+  for (const auto& [name, value] : set) overrides.push_back(parse_set_argument(name + "=" + value));
+  return run_task(task, controller, resolve_params(task.describe(), overrides), seed);
+}
+
+// One epoch of a controller (an uncoupled or feedback controller learns nothing: every epoch
+// repeats the first), run once for the tests that share it.
+const RunOutcome& one_epoch(const std::string& controller) {
+  static std::map<std::string, RunOutcome> runs;
+  auto it = runs.find(controller);
+  if (it == runs.end()) it = runs.emplace(controller, run_carpet(controller, {{"epochs", "1"}})).first;
+  return it->second;
+}
+
+std::string describe(const RunOutcome& o) {
+  std::string s = o.result.status.to_string() + ", per epoch (placement m, yaw deg, distance rms m):";
+  for (const MetricSet& m : o.result.cycles) {
+    s.append(" (")
+        .append(std::to_string(m.get("placement_error_m")))
+        .append(", ")
+        .append(std::to_string(m.get("yaw_error_deg")))
+        .append(", ")
+        .append(std::to_string(m.get("distance_error_rms_m")))
+        .append(")");
+  }
+  return s;
+}
+
+// ILC over 4 epochs: every epoch grasps both ends, keeps the carpet off the floor and sets it
+// down within the goal's 3 cm and 3 degrees of the target (measured: under 5 mm and 0.8 degrees;
+// the carpet's centre is the mean of its nodes, the lowered hands land it flat). The learned
+// coupling cuts the hands' distance error to under a quarter of the first epoch's, which is the
+// springs' feedback alone (measured 0.035 m to 0.0024 m), monotonically.
+TEST(CarpetCarry, IlcPlacesTheCarpetWithinGoalAndNeverTouchesTheFloor) {
+  const RunOutcome o = run_carpet("ilc", {{"epochs", "4"}});
+  ASSERT_EQ(o.result.cycles.size(), 4U) << describe(o);
+  EXPECT_EQ(o.result.plant, Plant::kBullet);
+  EXPECT_TRUE(o.result.status.is_ok()) << describe(o);
+  for (const MetricSet& m : o.result.cycles) {
+    EXPECT_EQ(m.get("grasped"), 1.0);
+    EXPECT_EQ(m.get("carpet_touched_floor"), 0.0);
+    EXPECT_LE(m.get("placement_error_m"), 0.03) << describe(o);
+    EXPECT_LE(m.get("yaw_error_deg"), 3.0) << describe(o);
+    // Carried, the carpet's lowest node stays above the tables' height (0.75 m).
+    EXPECT_GT(m.get("min_clearance_m"), 0.75);
+  }
+  EXPECT_EQ(o.result.metrics.get("carpet_touched_floor"), 0.0);
+  const double first = o.result.cycles.front().get("distance_error_rms_m");
+  EXPECT_LT(o.result.metrics.get("distance_error_rms_m"), 0.25 * first) << describe(o);
+  for (std::size_t e = 1; e < o.result.cycles.size(); ++e) {
+    EXPECT_LT(o.result.cycles[e].get("distance_error_rms_m"),
+              o.result.cycles[e - 1].get("distance_error_rms_m"))
+        << describe(o);
+  }
+  // ILC's first trial has nothing learned yet: it is the springs' feedback, bit for bit.
+  EXPECT_EQ(o.result.cycles.front().get("distance_error_rms_m"),
+            one_epoch("fb").result.metrics.get("distance_error_rms_m"));
+}
+
+// Uncoupled, the second robot's demonstration holds its end 12 cm closer and 8 cm higher during
+// the carry: the hands' distance misses the springs' rest by more than 3 times what the springs'
+// feedback leaves (measured 0.128 m against 0.035 m, 3.6 times), and the uncoupled run misses the
+// distance goal while the coupled one meets it.
+TEST(CarpetCarry, UncoupledHasThreeTimesTheDistanceErrorOfFeedback) {
+  const RunOutcome& uncoupled = one_epoch("uncoupled");
+  const RunOutcome& fb = one_epoch("fb");
+  const double u = uncoupled.result.metrics.get("distance_error_rms_m");
+  const double f = fb.result.metrics.get("distance_error_rms_m");
+  EXPECT_GE(u, 3.0 * f) << describe(uncoupled) << " / " << describe(fb);
+  EXPECT_GT(uncoupled.result.metrics.get("height_diff_rms_m"),
+            3.0 * fb.result.metrics.get("height_diff_rms_m"));
+  EXPECT_EQ(uncoupled.result.status.to_string().rfind("failed:distance_error_rms_m", 0), 0U)
+      << describe(uncoupled);
+  EXPECT_TRUE(fb.result.status.is_ok()) << describe(fb);
+}
+
+// The same seed gives the same trace, byte for byte, the channel's drops included.
+TEST(CarpetCarry, SameSeedSameTrace) {
+  const std::map<std::string, std::string> set{{"epochs", "1"}, {"channel.drop_rate", "0.1"}};
+  const RunOutcome a = run_carpet("ilc", set, 3);
+  const RunOutcome b = run_carpet("ilc", set, 3);
+  EXPECT_GT(a.trace.rows(), 0U);
+  EXPECT_EQ(a.trace.to_csv(), b.trace.to_csv());
+}
+
+std::string refusal(const std::map<std::string, std::string>& set) {
+  try {
+    run_carpet("ilc", set);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no InputError";
+}
+
+// A carpet longer than the robots can hold and a target table beyond the platforms' reach are
+// refused before the run, naming the parameter and its limit.
+TEST(CarpetCarry, OutOfReachScenariosAreRefusedNamingTheLimit) {
+  // Lifted 0.3 m and held 0.03 m short, a carpet may sag 0.225 m: L <= 8 sag^2 / (3 slack).
+  EXPECT_EQ(refusal({{"carpet.length_m", "6"}}),
+            "carpet.length_m must be at most 4.5 m, got 6: longer than the robots can hold (held "
+            "0.03 m slack (spring.slack_m) and lifted 0.3 m (demo.lift_m), its middle would sag "
+            "onto the tables)");
+  const std::string target = refusal({{"target.x_m", "5"}});
+  EXPECT_EQ(target.rfind("target out of reach: a platform would drive to (", 0), 0U) << target;
+  EXPECT_NE(target.find("beyond its joints' range of 5 m (target.x_m 5"), std::string::npos)
+      << target;
+}
+
+}  // namespace
+}  // namespace tandem
