@@ -39,8 +39,9 @@ BENCHMARK(BM_ForceAdaptDiff)->Unit(benchmark::kMillisecond);
 void BM_CoachingForce(benchmark::State& state) { run_episode(state, "coaching", "coaching"); }
 BENCHMARK(BM_CoachingForce)->Unit(benchmark::kMillisecond);
 
-// Bullet tasks: one run at the defaults (box-carry: one epoch), with the real-time factor
-// (simulated over wall time) as a counter, the asset cache shared as `tandem compare` shares it.
+// Bullet tasks: one run at the defaults (box-carry and carpet-carry: one epoch), with the
+// real-time factor (simulated over wall time) as a counter, the asset cache shared as `tandem
+// compare` shares it.
 void run_bullet(benchmark::State& state, const char* task_name, const char* controller,
                 std::vector<tandem::ParamOverride> overrides) {
   const tandem::TaskRegistry registry = tandem::make_builtin_registry();
@@ -68,6 +69,13 @@ void BM_BoxCarryEpochIlc(benchmark::State& state) {
   run_bullet(state, "box-carry", "ilc", {tandem::parse_set_argument("epochs=1")});
 }
 BENCHMARK(BM_BoxCarryEpochIlc)->Unit(benchmark::kMillisecond);
+
+// One carpet-carry epoch (9.8 s simulated): two ARMAR-IIIs with driven platforms and a soft
+// carpet of 85 nodes.
+void BM_CarpetCarryEpoch(benchmark::State& state) {
+  run_bullet(state, "carpet-carry", "ilc", {tandem::parse_set_argument("epochs=1")});
+}
+BENCHMARK(BM_CarpetCarryEpoch)->Unit(benchmark::kMillisecond);
 
 // One tick of a lossy, delayed channel: send, then receive.
 void BM_PeerChannelTick(benchmark::State& state) {

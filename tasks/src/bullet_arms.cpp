@@ -69,7 +69,8 @@ BulletArmsWorld::BulletArmsWorld(Scene scene, const std::vector<ArmSpec>& arms,
     for (const ServoDof& servo : spec.servo_dofs) {
       const int dof = model.dof_index(servo.joint).value;
       if (dof < 0) {
-        throw InputError(context + ": servo dof '" + servo.joint + "' is no movable joint of the robot");
+        throw InputError(context + ": servo dof '" + servo.joint +
+                         "' is no movable joint of the robot");
       }
       for (const DofIndex chain_dof : arm.chain->dofs) {
         if (chain_dof.value == dof) {
@@ -236,8 +237,9 @@ void BulletArmsWorld::step() {
       body.joint_velocities(robot.qdot);
       robot.tau_scratch = robot.tau;
       for (const int dof : robot.held) {
-        robot.tau_scratch[dof] += robot.hold_stiffness[dof] * (robot.q_hold[dof] - robot.q[dof]) +
-                                  robot.hold_damping[dof] * (robot.qdot_hold[dof] - robot.qdot[dof]);
+        robot.tau_scratch[dof] +=
+            robot.hold_stiffness[dof] * (robot.q_hold[dof] - robot.q[dof]) +
+            robot.hold_damping[dof] * (robot.qdot_hold[dof] - robot.qdot[dof]);
       }
       body.add_joint_torques(robot.tau_scratch);
     } else {

@@ -187,9 +187,11 @@ class DriveController final : public ArmController {
 
 TEST(BulletArms, AnArmsServoDofsFollowItsCommands) {
   SceneSpec spec;
-  spec.robots.push_back(
-      {"armar", "robots/armar3/armar3.urdf",
-       Eigen::Isometry3d(Eigen::Translation3d(0.0, 0.0, 0.01)), true, {}});
+  spec.robots.push_back({"armar",
+                         "robots/armar3/armar3.urdf",
+                         Eigen::Isometry3d(Eigen::Translation3d(0.0, 0.0, 0.01)),
+                         true,
+                         {}});
   spec.sensors.push_back({"right_wrist", "armar", "right_hand"});
   ArmSpec arm{"armar", "right_arm", "right_wrist"};
   arm.servo_dofs = {{"platform_x", 40000.0, 4000.0},
@@ -224,8 +226,8 @@ TEST(BulletArms, AnArmsServoDofsFollowItsCommands) {
 
 TEST(BulletArms, ServoDofsMustBeJointsOutsideTheChain) {
   SceneSpec spec;
-  spec.robots.push_back({"armar", "robots/armar3/armar3.urdf", Eigen::Isometry3d::Identity(),
-                         true, {}});
+  spec.robots.push_back(
+      {"armar", "robots/armar3/armar3.urdf", Eigen::Isometry3d::Identity(), true, {}});
   spec.sensors.push_back({"right_wrist", "armar", "right_hand"});
   auto message = [&](const std::string& joint) -> std::string {
     ArmSpec arm{"armar", "right_arm", "right_wrist"};

@@ -32,12 +32,14 @@ RunOutcome run_carpet(const std::string& controller,
 const RunOutcome& one_epoch(const std::string& controller) {
   static std::map<std::string, RunOutcome> runs;
   auto it = runs.find(controller);
-  if (it == runs.end()) it = runs.emplace(controller, run_carpet(controller, {{"epochs", "1"}})).first;
+  if (it == runs.end())
+    it = runs.emplace(controller, run_carpet(controller, {{"epochs", "1"}})).first;
   return it->second;
 }
 
 std::string describe(const RunOutcome& o) {
-  std::string s = o.result.status.to_string() + ", per epoch (placement m, yaw deg, distance rms m):";
+  std::string s =
+      o.result.status.to_string() + ", per epoch (placement m, yaw deg, distance rms m):";
   for (const MetricSet& m : o.result.cycles) {
     s.append(" (")
         .append(std::to_string(m.get("placement_error_m")))

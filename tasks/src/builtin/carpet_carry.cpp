@@ -24,9 +24,9 @@
 // epoch), `yaw_error_deg` (the direction from one end's nodes to the other's against the
 // target's), `distance_error_rms_m` (horizontal hand distance against the springs' rest over
 // lift, carry and lowering), `height_diff_rms_m`, `min_clearance_m` (lowest carpet node above the
-// floor while it is carried, from lifted until lowering begins), `peak_anchor_force_n` (the largest force
-// either wrist reads from its carpet end over lift, carry and lowering, low-passed with a 20 ms
-// time constant), `carpet_touched_floor` (a node came within `goal.floor_m` of the floor at any
+// floor while it is carried, from lifted until lowering begins), `peak_anchor_force_n` (the largest
+// force either wrist reads from its carpet end over lift, carry and lowering, low-passed with a 20
+// ms time constant), `carpet_touched_floor` (a node came within `goal.floor_m` of the floor at any
 // time), `grasped`. Run-level: `carpet_touched_floor` is 1 when it happened in any epoch.
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -133,7 +133,9 @@ ParamBinding<CarpetCarryConfig> make_binding() {
   const auto positive = ParamRange::positive();
   const ParamRange seconds{0.0, 60.0, true, false};
   ParamBinding<C> b;
-  b.include(&C::world, world_binding(WorldConfig{1e-3, 10, 500.0}, true));
+  // 6 solver iterations: two robots' joint-limit rows dominate the step; placement, distance and
+  // clearance agree with 10 iterations to a few tenths of a millimetre.
+  b.include(&C::world, world_binding(WorldConfig{1e-3, 6, 500.0}, true));
   b.integer("epochs", &C::epochs, 6, ParamRange::closed(1, 100),
             "episodes, the world rebuilt for each; ILC learns from one to the next");
   b.real("carpet.length_m", &C::length_m, 1.6, ParamRange::closed(0.6, 8.0), "m",
@@ -143,13 +145,13 @@ ParamBinding<CarpetCarryConfig> make_binding() {
          "carpet mass, spread evenly over its nodes");
   b.real("carpet.node_spacing_m", &C::node_spacing_m, 0.1, ParamRange::closed(0.02, 0.5), "m",
          "distance between the soft body's nodes (at most, along length and width)");
-  b.real("carpet.stiffness", &C::carpet_stiffness, 0.9, {0.0, 1.0, false, true}, "",
+  b.real("carpet.stiffness", &C::carpet_stiffness, 0.9, {0.0, 1.0, true, false}, "",
          "Bullet's linear stiffness kLST of the carpet's links");
-  b.real("carpet.bending", &C::carpet_bending, 0.2, {0.0, 1.0, false, true}, "",
+  b.real("carpet.bending", &C::carpet_bending, 0.2, {0.0, 1.0, true, false}, "",
          "kLST of the carpet's bending links");
   b.real("carpet.friction", &C::carpet_friction, 0.6, ParamRange::closed(0.0, 2.0), "",
          "carpet friction (Bullet's kDF)");
-  b.real("carpet.damping", &C::carpet_damping, 0.01, {0.0, 1.0, true, false}, "",
+  b.real("carpet.damping", &C::carpet_damping, 0.01, {0.0, 1.0, false, true}, "",
          "carpet velocity damping per step (Bullet's kDP)");
   b.real("carpet.bar_mass_kg", &C::bar_mass_kg, 0.2, ParamRange::closed(0.01, 5.0), "kg",
          "mass of each clamp bar across a carpet end (0.04 x width x 0.02 m)");
@@ -204,7 +206,7 @@ ParamBinding<CarpetCarryConfig> make_binding() {
          "extrapolate the peer's hand over the message's age with the velocity it sent");
   b.integer("ilc.samples", &C::ilc_samples, 100, ParamRange::closed(2, 100000),
             "ILC grid points over the epoch (P3 eq 9-10)");
-  b.real("ilc.q", &C::ilc_q, 0.99, {0.0, 1.0, true, true}, "", "ILC robustness filter Q");
+  b.real("ilc.q", &C::ilc_q, 0.99, {0.0, 1.0, true, false}, "", "ILC robustness filter Q");
   b.real("ilc.learning_gain_m_per_n", &C::ilc_learning_gain, 0.03, ParamRange::closed(0.0, 10.0),
          "m/N", "ILC learning gain L on the spring forces (P3 eq 9)");
   b.integer("ilc.delay_samples", &C::ilc_delay, 2, ParamRange::closed(0, 100),
@@ -320,13 +322,14 @@ struct RobotLayout {
   Eigen::Vector3d grasp_K = Eigen::Vector3d::Zero();
 };
 
-RobotLayout layout_robot(const CarpetCarryConfig& c, double side, const Eigen::Isometry3d& X_PTcp0) {
+RobotLayout layout_robot(const CarpetCarryConfig& c, double side,
+                         const Eigen::Isometry3d& X_PTcp0) {
   RobotLayout r;
   r.side = side;
   r.p_PTcp0 = X_PTcp0.translation();
   r.R_PTcp0 = X_PTcp0.linear();
-  r.grasp_K = Eigen::Vector3d(side * 0.5 * c.length_m, 0.0,
-                              kBarHeightM + 0.0005 + c.grasp_height_m);
+  r.grasp_K =
+      Eigen::Vector3d(side * 0.5 * c.length_m, 0.0, kBarHeightM + 0.0005 + c.grasp_height_m);
   // Facing the carpet: the robot at -x looks along +x.
   r.platform_K.yaw_rad = side < 0.0 ? 0.0 : std::numbers::pi;
   // The grasp point sits `robot.reach_m` ahead of the platform's centre and level with the TCP's
@@ -355,12 +358,14 @@ Demonstration demonstrate(const CarpetCarryConfig& c, const CarpetPlan& plan, co
     Eigen::Vector3d p_K;
   };
   const Eigen::Vector2d tcp0_K = r.platform_K.apply(r.p_PTcp0.head<2>());
-  const Eigen::Vector3d start_K(tcp0_K.x(), tcp0_K.y(), r.p_PTcp0.z() + kBaseZM - plan.table_top_z_m);
+  const Eigen::Vector3d start_K(tcp0_K.x(), tcp0_K.y(),
+                                r.p_PTcp0.z() + kBaseZM - plan.table_top_z_m);
   const Eigen::Vector3d above = r.grasp_K + Eigen::Vector3d(0.0, 0.0, c.clearance_m);
   const Eigen::Vector3d lifted =
       r.grasp_K + Eigen::Vector3d(-r.side * 0.5 * c.slack_m, 0.0, c.lift_m);
-  const Via via[] = {{0.0, start_K},          {c.reach_s, above},     {tl.closed_s, r.grasp_K},
-                     {tl.lift_at_s, r.grasp_K}, {tl.lifted_s, lifted}, {tl.settled_s, lifted},
+  const Via via[] = {{0.0, start_K},           {c.reach_s, above},
+                     {tl.closed_s, r.grasp_K}, {tl.lift_at_s, r.grasp_K},
+                     {tl.lifted_s, lifted},    {tl.settled_s, lifted},
                      {tl.lowered_s, r.grasp_K}};
   const int samples = static_cast<int>(std::lround(tl.lowered_s / dt_s)) + 1;
   Demonstration demo{Eigen::MatrixXd(samples, 3), Eigen::MatrixXd(samples, 3)};
@@ -383,7 +388,8 @@ Demonstration demonstrate(const CarpetCarryConfig& c, const CarpetPlan& plan, co
     }
     const PlanarPose carpet = plan.carpet_at(t);
     const Eigen::Vector2d hand_W = carpet.apply(hand_K.head<2>());
-    const Eigen::Vector2d platform_W = carpet.apply(Eigen::Vector2d(platform_K.x_m, platform_K.y_m));
+    const Eigen::Vector2d platform_W =
+        carpet.apply(Eigen::Vector2d(platform_K.x_m, platform_K.y_m));
     demo.hand.row(i) << hand_W.x(), hand_W.y(), plan.table_top_z_m + hand_K.z();
     demo.platform.row(i) << platform_W.x(), platform_W.y(), carpet.yaw_rad + platform_K.yaw_rad;
   }
@@ -667,7 +673,8 @@ class CarpetCarryHooks final : public EpisodeHooks {
       // The wrist reading low-passed (first order, kForceFilterS): single-step spikes of the
       // contact solver are not what the carpet's end pulls with.
       const double force_n = held_[r] ? robot_[r]->F_env_W().norm() : 0.0;
-      filtered_force_n_[r] += std::min(1.0, dt_s_ / kForceFilterS) * (force_n - filtered_force_n_[r]);
+      filtered_force_n_[r] +=
+          std::min(1.0, dt_s_ / kForceFilterS) * (force_n - filtered_force_n_[r]);
       if (held_[r] && tl.coupled(t)) peak_force_n_ = std::max(peak_force_n_, filtered_force_n_[r]);
     }
     if (recording) {
@@ -821,8 +828,9 @@ class CarpetCarryTask final : public Task {
     clock.ticks = clock.ticks_in(timeline.end_s);
     const double dt_s = clock.control_dt_s();
     if (timeline.lowered_s < 4.0 * dt_s || c.lift_s <= 0.0 || c.lower_s <= 0.0) {
-      throw InputError("phase.lift_s and phase.lower_s must be > 0 and the phases span at least 4 "
-                       "control ticks");
+      throw InputError(
+          "phase.lift_s and phase.lower_s must be > 0 and the phases span at least 4 "
+          "control ticks");
     }
     CarpetController kind = CarpetController::kIlc;
     for (const auto& [name, value] : kControllers) {
@@ -837,7 +845,8 @@ class CarpetCarryTask final : public Task {
       std::vector<ArmSpec> probe_arms = arm_specs(c);
       probe_arms.resize(1);
       BulletArmsWorld probe(build_scene(probe_spec, *context.assets), probe_arms);
-      const Eigen::VectorXd q0 = start_configuration(*probe.scene().robot_model(kRobotNames[0]), {});
+      const Eigen::VectorXd q0 =
+          start_configuration(*probe.scene().robot_model(kRobotNames[0]), {});
       probe.set_robot_configuration(0, q0);
       X_PTcp0 = Eigen::Translation3d(0.0, 0.0, -kBaseZM) * probe.tcp_pose(0);
     }
@@ -861,8 +870,10 @@ class CarpetCarryTask final : public Task {
       platform_start_W[r] = {demo.platform(0, 0), demo.platform(0, 1), demo.platform(0, 2)};
     }
 
-    const int nodes_along = std::max(2, static_cast<int>(std::ceil(c.length_m / c.node_spacing_m)) + 1);
-    const int nodes_across = std::max(2, static_cast<int>(std::ceil(c.width_m / c.node_spacing_m)) + 1);
+    const int nodes_along =
+        std::max(2, static_cast<int>(std::ceil(c.length_m / c.node_spacing_m)) + 1);
+    const int nodes_across =
+        std::max(2, static_cast<int>(std::ceil(c.width_m / c.node_spacing_m)) + 1);
     std::vector<CarpetWorld> epoch_worlds;
     for (int epoch = 0; epoch < c.epochs; ++epoch) {
       CarpetWorld cw;
@@ -870,7 +881,8 @@ class CarpetCarryTask final : public Task {
                                                   arm_specs(c), JointHold{});
       for (int r = 0; r < 2; ++r) {
         cw.arms->set_robot_configuration(
-            r, start_configuration(*cw.arms->scene().robot_model(kRobotNames[r]), platform_start_W[r]));
+            r, start_configuration(*cw.arms->scene().robot_model(kRobotNames[r]),
+                                   platform_start_W[r]));
       }
       World& w = cw.arms->scene().world();
       SoftPatchParams patch;
@@ -915,16 +927,16 @@ class CarpetCarryTask final : public Task {
     result.take(stats);
     result.cycles = hooks.cycles(stats.windows);
     bool touched_any = false;
-    for (const MetricSet& m : result.cycles) touched_any = touched_any || m.get("carpet_touched_floor") > 0.0;
+    for (const MetricSet& m : result.cycles)
+      touched_any = touched_any || m.get("carpet_touched_floor") > 0.0;
     if (!result.cycles.empty()) result.metrics = result.cycles.back();
     result.metrics.set("carpet_touched_floor", touched_any ? 1.0 : 0.0);
     if (result.status.is_ok()) {
-      result.status = check_goals(result.metrics,
-                                  {{"carpet_touched_floor", 0.0, "goal.floor_m"},
-                                   {"placement_error_m", c.goal_placement_m, "goal.placement_m"},
-                                   {"yaw_error_deg", c.goal_yaw_deg, "goal.yaw_deg"},
-                                   {"distance_error_rms_m", c.goal_distance_rms_m,
-                                    "goal.distance_rms_m"}});
+      result.status = check_goals(
+          result.metrics, {{"carpet_touched_floor", 0.0, "goal.floor_m"},
+                           {"placement_error_m", c.goal_placement_m, "goal.placement_m"},
+                           {"yaw_error_deg", c.goal_yaw_deg, "goal.yaw_deg"},
+                           {"distance_error_rms_m", c.goal_distance_rms_m, "goal.distance_rms_m"}});
     }
     return result;
   }
@@ -994,8 +1006,11 @@ class CarpetCarryTask final : public Task {
     spec.world.step_s = c.world.physics_dt_s;
     spec.world.solver_iterations = c.world.solver_iterations;
     for (int r = 0; r < 2; ++r) {
-      spec.robots.push_back({kRobotNames[r], "robots/armar3/armar3.urdf",
-                             Eigen::Isometry3d(Eigen::Translation3d(0.0, 0.0, kBaseZM)), true, {}});
+      spec.robots.push_back({kRobotNames[r],
+                             "robots/armar3/armar3.urdf",
+                             Eigen::Isometry3d(Eigen::Translation3d(0.0, 0.0, kBaseZM)),
+                             true,
+                             {}});
       spec.sensors.push_back({kSensorNames[r], kRobotNames[r], "right_hand"});
       if (!with_carpet) break;
     }
@@ -1003,10 +1018,10 @@ class CarpetCarryTask final : public Task {
     ContactMaterial material;
     material.friction = 0.6;
     // Wide enough that the carpet's edges lie well inside the table top: Bullet's soft-rigid
-  // collision reads a sparse distance field of 0.25 m cells, which lets nodes near a box's edge
-  // sink into it.
-  const Eigen::Vector3d table_size(c.length_m + 2.0 * kBarLengthM, c.width_m + 0.6,
-                                   c.table_height_m);
+    // collision reads a sparse distance field of 0.25 m cells, which lets nodes near a box's edge
+    // sink into it.
+    const Eigen::Vector3d table_size(c.length_m + 2.0 * kBarLengthM, c.width_m + 0.6,
+                                     c.table_height_m);
     const PlanarPose tables[2] = {{}, {c.target_x_m, c.target_y_m, c.target_yaw_deg * kDegToRad}};
     const char* const table_names[2] = {"side_table", "target_table"};
     for (int t = 0; t < 2; ++t) {

@@ -106,8 +106,8 @@ class BulletArmsWorld final : public EpisodeWorld {
     Eigen::VectorXd qdot_hold;    // and at what velocity (servo-driven dofs)
     Eigen::VectorXd hold_stiffness;
     Eigen::VectorXd hold_damping;
-    std::vector<int> held;        // those dofs
-    bool dirty = true;            // a command arrived since tau was summed
+    std::vector<int> held;  // those dofs
+    bool dirty = true;      // a command arrived since tau was summed
   };
   struct Arm {
     int robot = 0;
@@ -118,7 +118,7 @@ class BulletArmsWorld final : public EpisodeWorld {
     std::vector<int> tool_links;  // the sensor's link and every link distal to it, with mass
     CartesianImpedanceParams impedance;
     CartesianTarget target;
-    Eigen::VectorXd tau;      // this arm's torques on its robot's dofs
+    Eigen::VectorXd tau;     // this arm's torques on its robot's dofs
     std::vector<int> servo;  // robot dofs of ArmSpec::servo_dofs
   };
   void read_state(Robot& robot);
