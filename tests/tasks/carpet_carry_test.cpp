@@ -109,6 +109,27 @@ TEST(CarpetCarry, SameSeedSameTrace) {
   EXPECT_EQ(a.trace.to_csv(), b.trace.to_csv());
 }
 
+// 20 ms of latency and one message in ten lost: the controllers extrapolate the peer's hand over
+// the message's age, and ILC still places the carpet and cuts the distance error below half of
+// the first epoch's within 3 epochs (measured 0.036 m to 0.0056 m).
+TEST(CarpetCarry, IlcPlacesTheCarpetOverALateLossyChannel) {
+  const RunOutcome o = run_carpet(
+      "ilc", {{"epochs", "3"}, {"channel.latency_s", "0.02"}, {"channel.drop_rate", "0.1"}});
+  EXPECT_TRUE(o.result.status.is_ok()) << describe(o);
+  EXPECT_LE(o.result.metrics.get("placement_error_m"), 0.03) << describe(o);
+  EXPECT_LT(o.result.metrics.get("distance_error_rms_m"),
+            0.5 * o.result.cycles.front().get("distance_error_rms_m"))
+      << describe(o);
+}
+
+// A side table too low for the hands (0.4 m): the hands never reach their bars, the carpet stays
+// where it lay, and the run ends failed, naming the grasp, without a crash.
+TEST(CarpetCarry, BarsOutOfTheHandsReachEndFailedNamingTheGrasp) {
+  const RunOutcome o = run_carpet("ilc", {{"epochs", "1"}, {"table.height_m", "0.4"}});
+  EXPECT_EQ(o.result.status.to_string(), "failed:grasped 0 < 1 (grasp.tolerance_m)") << describe(o);
+  EXPECT_EQ(o.result.metrics.get("carpet_touched_floor"), 0.0);
+}
+
 std::string refusal(const std::map<std::string, std::string>& set) {
   try {
     run_carpet("ilc", set);

@@ -934,6 +934,7 @@ class CarpetCarryTask final : public Task {
     if (result.status.is_ok()) {
       result.status = check_goals(
           result.metrics, {{"carpet_touched_floor", 0.0, "goal.floor_m"},
+                           {"grasped", 1.0, "grasp.tolerance_m", false},
                            {"placement_error_m", c.goal_placement_m, "goal.placement_m"},
                            {"yaw_error_deg", c.goal_yaw_deg, "goal.yaw_deg"},
                            {"distance_error_rms_m", c.goal_distance_rms_m, "goal.distance_rms_m"}});
