@@ -79,6 +79,105 @@ void World::anchor_soft_node(SoftBodyHandle patch, const Eigen::Vector3d& p_W, B
   sb.appendAnchor(best, target.rigid.get(), true, 1.0);
 }
 
+namespace {
+
+// Voxels per cell edge of btSoftBodyWorldInfo's field, btSparseSdf<3>.
+constexpr int kSdfCellVoxels = 3;
+// A collider needing more cells than this is left out of prepare_soft_contacts (the ground).
+constexpr long kMaxPreparedCells = 4096;
+
+// Makes the cells of `sdf` that cover the box [lo, hi] in the frame of `shape`.
+void prepare_cells(btSparseSdf<3>& sdf, const btCollisionShape* shape, const btVector3& lo,
+                   const btVector3& hi) {
+  const btScalar cell_m = sdf.voxelsz * kSdfCellVoxels;
+  long first[3];
+  long count[3];
+  for (int a = 0; a < 3; ++a) {
+    first[a] = static_cast<long>(std::floor(lo[a] / cell_m));
+    count[a] = static_cast<long>(std::floor(hi[a] / cell_m)) - first[a] + 1;
+  }
+  if (count[0] * count[1] * count[2] > kMaxPreparedCells) return;
+  btVector3 normal;
+  for (long i = 0; i < count[0]; ++i) {
+    for (long j = 0; j < count[1]; ++j) {
+      for (long k = 0; k < count[2]; ++k) {
+        // The centre of the cell: Evaluate() builds the cell it falls in.
+        const btVector3 p((first[0] + i + 0.5) * cell_m, (first[1] + j + 0.5) * cell_m,
+                          (first[2] + k + 0.5) * cell_m);
+        sdf.Evaluate(p, shape, normal, 0.0);
+      }
+    }
+  }
+}
+
+// The region of `shape`'s frame in which a soft node may be queried against it: its bounding box
+// in W (as it stands, for a static collider) or its bounding sphere (a moving one), widened by
+// margin_m, in the shape's frame.
+void prepare_shape(btSparseSdf<3>& sdf, const btCollisionShape* shape, const btTransform& X_WS,
+                   bool is_static, double margin_m) {
+  btTransform identity;
+  identity.setIdentity();
+  btVector3 lo;
+  btVector3 hi;
+  if (is_static) {
+    btVector3 lo_W;
+    btVector3 hi_W;
+    shape->getAabb(X_WS, lo_W, hi_W);
+    const btVector3 widen(margin_m, margin_m, margin_m);
+    lo_W -= widen;
+    hi_W += widen;
+    const btTransform X_SW = X_WS.inverse();
+    lo.setValue(INFINITY, INFINITY, INFINITY);
+    hi.setValue(-INFINITY, -INFINITY, -INFINITY);
+    for (int corner = 0; corner < 8; ++corner) {
+      const btVector3 c_W((corner & 1) ? hi_W.x() : lo_W.x(), (corner & 2) ? hi_W.y() : lo_W.y(),
+                          (corner & 4) ? hi_W.z() : lo_W.z());
+      const btVector3 c_S = X_SW * c_W;
+      lo.setMin(c_S);
+      hi.setMax(c_S);
+    }
+  } else {
+    shape->getAabb(identity, lo, hi);
+    const btVector3 centre = 0.5 * (lo + hi);
+    const btScalar radius = 0.5 * (hi - lo).length() + margin_m;
+    const btVector3 r(radius, radius, radius);
+    lo = centre - r;
+    hi = centre + r;
+  }
+  prepare_cells(sdf, shape, lo, hi);
+}
+
+}  // namespace
+
+void World::prepare_soft_contacts(SoftBodyHandle patch, double margin_m) {
+  require(std::isfinite(margin_m) && margin_m >= 0.0,
+          "prepare_soft_contacts: margin_m must be >= 0, got " + format_double(margin_m));
+  const btSoftBody& sb = *softs_.at(static_cast<std::size_t>(patch.index))->body;
+  btSoftMultiBodyDynamicsWorld& w = *impl_->world;
+  btSparseSdf<3>& sdf = w.getWorldInfo().m_sparsesdf;
+  const btCollisionObjectArray& objects = w.getCollisionObjectArray();
+  for (int i = 0; i < objects.size(); ++i) {
+    const btCollisionObject* object = objects[i];
+    if (btSoftBody::upcast(object) != nullptr) continue;
+    if (sb.m_collisionDisabledObjects.findLinearSearch(object) !=
+        sb.m_collisionDisabledObjects.size()) {
+      continue;
+    }
+    const bool is_static = object->isStaticObject();
+    const btCollisionShape* shape = object->getCollisionShape();
+    if (shape->isCompound()) {
+      const auto* compound = static_cast<const btCompoundShape*>(shape);
+      for (int c = 0; c < compound->getNumChildShapes(); ++c) {
+        prepare_shape(sdf, compound->getChildShape(c),
+                      object->getWorldTransform() * compound->getChildTransform(c), is_static,
+                      margin_m);
+      }
+    } else {
+      prepare_shape(sdf, shape, object->getWorldTransform(), is_static, margin_m);
+    }
+  }
+}
+
 int World::soft_node_count(SoftBodyHandle patch) const {
   return softs_.at(static_cast<std::size_t>(patch.index))->body->m_nodes.size();
 }

@@ -93,6 +93,54 @@ TEST(NoAllocation, WorldStepWithTwoRobotsGraspsSensorsContactsAndACloth) {
   EXPECT_TRUE(std::isfinite(sum));
 }
 
+// A cloth dragged 1 m over a table by a bar it is anchored to: Bullet builds its soft-rigid
+// distance field cell by cell as the nodes reach new parts of the table (0.75 m cells), so the
+// drag allocates, unless prepare_soft_contacts() built the table's cells before.
+long mallocs_dragging_a_cloth(bool prepared) {
+  World world;
+  world.add_ground();
+  const double top_m = 0.5;
+  world.add_box("table", Eigen::Vector3d(2.5, 1.0, top_m), 0.0, translation(0.5, 0.0, 0.5 * top_m));
+  const BodyHandle bar = world.add_box("bar", Eigen::Vector3d(0.04, 0.4, 0.02), 0.5,
+                                       translation(-0.5, 0.0, top_m + 0.011));
+  SoftPatchParams cloth;
+  cloth.corner00_W = Eigen::Vector3d(-0.5, -0.2, top_m + 0.006);
+  cloth.corner10_W = Eigen::Vector3d(-0.1, -0.2, top_m + 0.006);
+  cloth.corner01_W = Eigen::Vector3d(-0.5, 0.2, top_m + 0.006);
+  cloth.nodes_x = 5;
+  cloth.nodes_y = 5;
+  cloth.mass_kg = 0.3;
+  const SoftBodyHandle patch = world.add_soft_patch("cloth", cloth);
+  for (int k = 0; k < 5; ++k) {
+    world.anchor_soft_node(patch, Eigen::Vector3d(-0.5, -0.2 + 0.1 * k, top_m + 0.006), bar);
+  }
+  if (prepared) world.prepare_soft_contacts(patch);
+  // Settle, then drag along x at 0.5 m/s for 2 s.
+  for (int i = 0; i < 300; ++i) EXPECT_TRUE(world.step()) << world.status().to_string();
+  double sum = 0.0;
+  const long mallocs = test::count_mallocs([&] {
+    for (int i = 0; i < 2000; ++i) {
+      world.set_body_velocity(bar, Eigen::Vector3d(0.5, 0.0, 0.0), Eigen::Vector3d::Zero());
+      world.step();
+      sum += world.soft_node_position(patch, 12).x();
+    }
+  });
+  EXPECT_TRUE(world.status().is_ok()) << world.status().to_string();
+  // The cloth went along, over the table.
+  EXPECT_GT(world.soft_node_position(patch, 12).x(), 0.5);
+  EXPECT_GT(world.soft_node_position(patch, 12).z(), top_m);
+  EXPECT_TRUE(std::isfinite(sum));
+  return mallocs;
+}
+
+TEST(NoAllocation, ASoftPatchPreparedForItsContactsMovesWithoutAllocating) {
+  if (!test::kMallocCounterEnabled) {
+    GTEST_SKIP() << "malloc is not countable under AddressSanitizer";
+  }
+  EXPECT_GT(mallocs_dragging_a_cloth(false), 0);
+  EXPECT_EQ(mallocs_dragging_a_cloth(true), 0);
+}
+
 TEST(NoAllocation, CounterSeesAllocations) {
   if (!test::kMallocCounterEnabled)
     GTEST_SKIP() << "malloc is not countable under AddressSanitizer";

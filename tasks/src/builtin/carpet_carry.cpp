@@ -437,8 +437,11 @@ class CarpetRobotController final : public ArmController {
 
   // A new epoch: both DMPs from their starts; the learned feed-forward stays.
   void begin_epoch() {
-    platform_state_ = platform_.initial_state();
-    hand_state_ = hand_.initial_state();
+    for (auto [dmp, state] : {std::pair{&platform_, &platform_state_}, {&hand_, &hand_state_}}) {
+      state->y = dmp->start();
+      state->z.setZero();
+      state->x = 1.0;
+    }
     error_.setZero();
     coupling_.setZero();
     distance_m_ = 0.0;
@@ -909,6 +912,9 @@ class CarpetCarryTask final : public Task {
         const int hand = w.multibody(robot).link_index("right_hand");
         cw.grasps[static_cast<std::size_t>(r)] = w.prepare_grasp(robot, hand, bar);
       }
+      // The carpet's contacts with tables and robots read Bullet's distance field, built now so
+      // that the run allocates nothing.
+      w.prepare_soft_contacts(cw.carpet);
       epoch_worlds.push_back(std::move(cw));
     }
     CarpetWorlds worlds(std::move(epoch_worlds));

@@ -244,6 +244,16 @@ class World {
   SoftBodyHandle add_soft_patch(std::string name, const SoftPatchParams& params);
   /// Pins the patch node nearest to p_W to `body` (which must be dynamic), two-way coupled.
   void anchor_soft_node(SoftBodyHandle patch, const Eigen::Vector3d& p_W, BodyHandle body);
+  /// Builds now the cells of Bullet's sparse signed-distance field that the soft-rigid contacts
+  /// of `patch` read, so that the patch moving over and around colliders during a run allocates
+  /// nothing. Bullet makes that field lazily, one cell (0.75 m, sampled every 0.25 m in the
+  /// collider's frame) at a time, the first time a node comes within a collider's bounding box;
+  /// this covers the bounding box of every collider the patch may touch, widened by `margin_m`:
+  /// a static collider as it stands, a moving one (a dynamic body, a robot link) at any
+  /// orientation about its own frame. Colliders the patch is anchored to (they do not collide with
+  /// it) and colliders needing more than 4096 cells (the 100 m ground) are left out. Call it after
+  /// the scene and the anchors are complete; it takes about 64 distance queries per cell.
+  void prepare_soft_contacts(SoftBodyHandle patch, double margin_m = 0.05);
   int soft_node_count(SoftBodyHandle patch) const;
   int num_soft_bodies() const { return static_cast<int>(softs_.size()); }
   const std::string& soft_body_name(SoftBodyHandle patch) const;
