@@ -53,10 +53,10 @@ std::string describe(const RunOutcome& o) {
 }
 
 // ILC over 4 epochs: every epoch grasps both ends, keeps the carpet off the floor and sets it
-// down within the goal's 3 cm and 3 degrees of the target (measured: under 5 mm and 0.8 degrees;
-// the carpet's centre is the mean of its nodes, the lowered hands land it flat). The learned
-// coupling cuts the hands' distance error to under a quarter of the first epoch's, which is the
-// springs' feedback alone (measured 0.035 m to 0.0024 m), monotonically.
+// down within the goal's 3 cm and 3 degrees of the target (measured: 4 mm and 0.5 degrees; the
+// carpet's centre is the mean of its nodes, the lowered hands land it flat). The learned coupling
+// cuts the hands' distance error to under a quarter of the first epoch's, which is the springs'
+// feedback alone (measured 0.034 m to 0.0033 m), monotonically.
 TEST(CarpetCarry, IlcPlacesTheCarpetWithinGoalAndNeverTouchesTheFloor) {
   const RunOutcome o = run_carpet("ilc", {{"epochs", "4"}});
   ASSERT_EQ(o.result.cycles.size(), 4U) << describe(o);
@@ -85,7 +85,7 @@ TEST(CarpetCarry, IlcPlacesTheCarpetWithinGoalAndNeverTouchesTheFloor) {
 
 // Uncoupled, the second robot's demonstration holds its end 12 cm closer and 8 cm higher during
 // the carry: the hands' distance misses the springs' rest by more than 3 times what the springs'
-// feedback leaves (measured 0.128 m against 0.035 m, 3.6 times), and the uncoupled run misses the
+// feedback leaves (measured 0.123 m against 0.034 m, 3.6 times), and the uncoupled run misses the
 // distance goal while the coupled one meets it.
 TEST(CarpetCarry, UncoupledHasThreeTimesTheDistanceErrorOfFeedback) {
   const RunOutcome& uncoupled = one_epoch("uncoupled");
@@ -111,7 +111,7 @@ TEST(CarpetCarry, SameSeedSameTrace) {
 
 // 20 ms of latency and one message in ten lost: the controllers extrapolate the peer's hand over
 // the message's age, and ILC still places the carpet and cuts the distance error below half of
-// the first epoch's within 3 epochs (measured 0.036 m to 0.0056 m).
+// the first epoch's within 3 epochs (measured 0.034 m to 0.0062 m).
 TEST(CarpetCarry, IlcPlacesTheCarpetOverALateLossyChannel) {
   const RunOutcome o = run_carpet(
       "ilc", {{"epochs", "3"}, {"channel.latency_s", "0.02"}, {"channel.drop_rate", "0.1"}});

@@ -14,20 +14,23 @@
 // (P2 eq 10): one on the horizontal distance between the hands (rest at the carpet's length less
 // `spring.slack_m`, the carpet held slightly taut), one on their height difference. Each robot
 // computes its own spring terms from its own hand and the peer's last message (the peer channel)
-// and adds them as velocity coupling (P2 eq 7) to both its platform's and its hand's DMP; `ilc`
-// also learns them over epochs as a feed-forward on the epoch's phase (current-iteration ILC,
-// P3 eq 10, the spring forces as its errors). Every epoch runs in a fresh world built before the
-// loop; what was learned stays in the controllers.
+// during lift, carry and the hold after it; as velocity coupling (P2 eq 7) they move an offset of
+// its platform and hand from the DMPs' path, which relaxes back onto it (quickly while the carpet
+// is lowered, so that it lands as planned). `ilc` also learns the coupling over epochs as a
+// feed-forward on the epoch's phase (current-iteration ILC, P3 eq 10, the spring forces as its
+// errors). Every epoch runs in a fresh world built before the loop; what was learned stays in the
+// controllers. The carpet collides with the tables, the floor and the robots.
 //
 // Metrics per epoch (`cycles`; the run's are the last epoch's): `placement_error_m` (the carpet's
 // centre, the mean of its nodes, against the target in the horizontal plane, at the end of the
 // epoch), `yaw_error_deg` (the direction from one end's nodes to the other's against the
-// target's), `distance_error_rms_m` (horizontal hand distance against the springs' rest over
-// lift, carry and lowering), `height_diff_rms_m`, `min_clearance_m` (lowest carpet node above the
-// floor while it is carried, from lifted until lowering begins), `peak_anchor_force_n` (the largest
-// force either wrist reads from its carpet end over lift, carry and lowering, low-passed with a 20
-// ms time constant), `carpet_touched_floor` (a node came within `goal.floor_m` of the floor at any
-// time), `grasped`. Run-level: `carpet_touched_floor` is 1 when it happened in any epoch.
+// target's), `distance_error_rms_m` (horizontal hand distance against the springs' rest while
+// they act: lift, carry and its hold), `height_diff_rms_m`, `min_clearance_m` (lowest carpet node
+// above the floor while it is carried, from lifted until lowering begins), `peak_anchor_force_n`
+// (the largest force either wrist reads from its carpet end over lift, carry and lowering,
+// low-passed with a 20 ms time constant), `carpet_touched_floor` (a node came within `goal.floor_m`
+// of the floor at any time), `grasped`. Run-level: `carpet_touched_floor` is 1 when it happened in
+// any epoch.
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
@@ -111,6 +114,8 @@ struct CarpetCarryConfig {
   double distance_spring_n_per_m = 0.0;
   double height_spring_n_per_m = 0.0;
   double coupling_gain_m_per_n = 0.0;
+  double relax_s = 0.0;
+  double return_s = 0.0;
   bool predict_peer = true;
   int ilc_samples = 0;
   double ilc_q = 0.0;
@@ -201,7 +206,13 @@ ParamBinding<CarpetCarryConfig> make_binding() {
   b.real("spring.height_n_per_m", &C::height_spring_n_per_m, 400.0, positive, "N/m",
          "virtual spring on the height difference of the hands (rest 0)");
   b.real("coupling.gain_m_per_n", &C::coupling_gain_m_per_n, 0.05, ParamRange::closed(0.0, 10.0),
-         "m/N", "velocity coupling C = gain F_spring on each robot's platform and hand DMPs");
+         "m/N", "velocity coupling C = gain F_spring on each robot's platform and hand");
+  b.real("coupling.relax_s", &C::relax_s, 1.0, positive, "s",
+         "the coupling's offset relaxes back onto the DMPs' path with this time constant while "
+         "the springs act");
+  b.real("coupling.return_s", &C::return_s, 0.2, positive, "s",
+         "and with this one while the carpet is lowered (the springs off), so that it lands as "
+         "planned");
   b.flag("coupling.predict", &C::predict_peer, true,
          "extrapolate the peer's hand over the message's age with the velocity it sent");
   b.integer("ilc.samples", &C::ilc_samples, 100, ParamRange::closed(2, 100000),
@@ -270,7 +281,8 @@ struct Timeline {
     if (t_s >= carried_s) return 1.0;
     return minimum_jerk_blend((t_s - lifted_s) / (carried_s - lifted_s));
   }
-  bool coupled(double t_s) const { return t_s >= lift_at_s && t_s < lowered_s; }
+  // The springs act from the lift to the end of the hold after the carry.
+  bool coupled(double t_s) const { return t_s >= lift_at_s && t_s < settled_s; }
 };
 
 // The carpet's frame K: origin at its centre on the table top, x along its length, z up.
@@ -378,13 +390,13 @@ Demonstration demonstrate(const CarpetCarryConfig& c, const CarpetPlan& plan, co
     const double span = b.t_s - a.t_s;
     const double blend = span > 0.0 ? minimum_jerk_blend((t - a.t_s) / span) : 1.0;
     Eigen::Vector3d hand_K = a.p_K + blend * (b.p_K - a.p_K);
-    PlanarPose platform_K = r.platform_K;
+    const PlanarPose& platform_K = r.platform_K;
     if (deviates) {
-      // Towards the other end (along -side) and up, on while the carpet is carried.
+      // The hand towards the other end (along -side; the arm reaches in, the platform keeps its
+      // place) and up, on while the carpet is carried.
       const double f = tl.lifted_fraction(t);
       hand_K.x() -= r.side * f * c.distance_offset_m;
       hand_K.z() += f * c.height_offset_m;
-      platform_K.x_m -= r.side * f * c.distance_offset_m;
     }
     const PlanarPose carpet = plan.carpet_at(t);
     const Eigen::Vector2d hand_W = carpet.apply(hand_K.head<2>());
@@ -417,9 +429,7 @@ class CarpetRobotController final : public ArmController {
         hand_state_(hand_.initial_state()),
         platform_workspace_(platform_.make_workspace()),
         hand_workspace_(hand_.make_workspace()),
-        platform_coupling_(Eigen::VectorXd::Zero(3)),
-        hand_coupling_(Eigen::VectorXd::Zero(3)),
-        no_acceleration_coupling_(Eigen::VectorXd::Zero(3)),
+        no_coupling_(Eigen::VectorXd::Zero(3)),
         error_(Eigen::VectorXd::Zero(2)),
         coupling_(Eigen::VectorXd::Zero(2)),
         R_PTcp0_(R_PTcp0),
@@ -444,7 +454,8 @@ class CarpetRobotController final : public ArmController {
     }
     error_.setZero();
     coupling_.setZero();
-    distance_m_ = 0.0;
+    offset_W_.setZero();
+    offset_rate_W_.setZero();
   }
   void end_epoch() {
     if (kind_ == CarpetController::kIlc) ilc_.finish_trial();
@@ -463,11 +474,11 @@ class CarpetRobotController final : public ArmController {
       const double age_s = c_.predict_peer ? o.time_s - peer->sent_time_s : 0.0;
       const Eigen::Vector3d peer_W = peer->p_WC_W + age_s * peer->v_WC_W;
       const Eigen::Vector2d delta = (peer_W - tcp_W_).head<2>();
-      distance_m_ = delta.norm();
-      if (distance_m_ > 1e-6) toward_peer = delta / distance_m_;
+      const double distance_m = delta.norm();
+      if (distance_m > 1e-6) toward_peer = delta / distance_m;
       if (kind_ != CarpetController::kUncoupled && plan_.timeline.coupled(t_s)) {
         // Stretched beyond the rest the spring pulls towards the peer; too close it pushes.
-        error_[0] = c_.distance_spring_n_per_m * (distance_m_ - plan_.rest_distance_m(t_s));
+        error_[0] = c_.distance_spring_n_per_m * (distance_m - plan_.rest_distance_m(t_s));
         error_[1] = c_.height_spring_n_per_m * (peer_W.z() - tcp_W_.z());
       }
     }
@@ -478,38 +489,44 @@ class CarpetRobotController final : public ArmController {
     } else if (kind_ == CarpetController::kFeedback) {
       coupling_ = c_.coupling_gain_m_per_n * error_;
     }
-    hand_coupling_[0] = coupling_[0] * toward_peer.x();
-    hand_coupling_[1] = coupling_[0] * toward_peer.y();
-    hand_coupling_[2] = coupling_[1];
-    platform_coupling_[0] = hand_coupling_[0];
-    platform_coupling_[1] = hand_coupling_[1];
-    platform_.step(platform_state_, dt_s_, platform_workspace_, platform_coupling_,
-                   no_acceleration_coupling_);
-    hand_.step(hand_state_, dt_s_, hand_workspace_, hand_coupling_, no_acceleration_coupling_);
+    // The velocity coupling C along the hand-to-hand direction and in height (P2 eq 7, scaled
+    // by the DMPs' tau as their velocities are) moves an offset of the robot, platform and hand
+    // alike, which relaxes back onto the DMPs' path: slowly (`coupling.relax_s`) while the springs
+    // act, quickly (`coupling.return_s`) while the carpet is lowered, so that it lands as planned.
+    const Eigen::Vector3d c_W(coupling_[0] * toward_peer.x(), coupling_[0] * toward_peer.y(),
+                              coupling_[1]);
+    const double relax_s = plan_.timeline.coupled(t_s) ? c_.relax_s : c_.return_s;
+    offset_rate_W_ = c_W / hand_.tau_s() - offset_W_ / relax_s;
+    offset_W_ += dt_s_ * offset_rate_W_;
+    platform_.step(platform_state_, dt_s_, platform_workspace_, no_coupling_, no_coupling_);
+    hand_.step(hand_state_, dt_s_, hand_workspace_, no_coupling_, no_coupling_);
 
     command.mode = CommandMode::kImpedance;
     command.X_WT.linear() =
         Eigen::AngleAxisd(platform_state_.y[2], Eigen::Vector3d::UnitZ()).toRotationMatrix() *
         R_PTcp0_;
-    command.X_WT.translation() = hand_state_.y;
+    command.X_WT.translation() = hand_state_.y + offset_W_;
     command.servo_q = platform_state_.y;
-    command.servo_qdot = (platform_state_.z + platform_coupling_) / platform_.tau_s();
+    command.servo_q.head<2>() += offset_W_.head<2>();
+    command.servo_qdot = platform_state_.z / platform_.tau_s();
+    command.servo_qdot.head<2>() += offset_rate_W_.head<2>();
     // The arm's twist is its chain's own, relative to the torso that the platform carries: the
     // hand's velocity in W less what the platform's motion gives it; the hand keeps its
     // orientation relative to the platform.
-    const Eigen::Vector3d v_WHand = (hand_state_.z + hand_coupling_) / hand_.tau_s();
-    command.V_WT_W.head<3>() = v_WHand - platform_velocity_W(hand_state_.y);
+    const Eigen::Vector3d v_WHand = hand_state_.z / hand_.tau_s() + offset_rate_W_;
+    command.V_WT_W.head<3>() = v_WHand - platform_velocity_W(command.X_WT.translation());
     command.V_WT_W.tail<3>().setZero();
     c_.impedance.apply(command);
   }
 
-  // The velocity in W of a point p_W carried by the platform at its planned motion.
+  // The velocity in W of a point p_W carried by the platform at its commanded motion.
   Eigen::Vector3d platform_velocity_W(const Eigen::Vector3d& p_W) const {
     const double tau_s = platform_.tau_s();
-    const Eigen::Vector3d v((platform_state_.z[0] + platform_coupling_[0]) / tau_s,
-                            (platform_state_.z[1] + platform_coupling_[1]) / tau_s, 0.0);
-    const double yaw_rate = (platform_state_.z[2] + platform_coupling_[2]) / tau_s;
-    const Eigen::Vector3d r(p_W.x() - platform_state_.y[0], p_W.y() - platform_state_.y[1], 0.0);
+    const Eigen::Vector3d v(platform_state_.z[0] / tau_s + offset_rate_W_.x(),
+                            platform_state_.z[1] / tau_s + offset_rate_W_.y(), 0.0);
+    const double yaw_rate = platform_state_.z[2] / tau_s;
+    const Eigen::Vector3d r(p_W.x() - platform_state_.y[0] - offset_W_.x(),
+                            p_W.y() - platform_state_.y[1] - offset_W_.y(), 0.0);
     return v + Eigen::Vector3d(-yaw_rate * r.y(), yaw_rate * r.x(), 0.0);
   }
 
@@ -532,16 +549,15 @@ class CarpetRobotController final : public ArmController {
   DiscreteDmpState hand_state_;
   DiscreteDmpWorkspace platform_workspace_;
   DiscreteDmpWorkspace hand_workspace_;
-  Eigen::VectorXd platform_coupling_;
-  Eigen::VectorXd hand_coupling_;
-  Eigen::VectorXd no_acceleration_coupling_;
+  Eigen::VectorXd no_coupling_;
+  Eigen::Vector3d offset_W_ = Eigen::Vector3d::Zero();       // the coupling's offset [m]
+  Eigen::Vector3d offset_rate_W_ = Eigen::Vector3d::Zero();  // [m/s]
   Eigen::VectorXd error_;
   Eigen::VectorXd coupling_;
   Eigen::Matrix3d R_PTcp0_;
   Ilc ilc_;
   Eigen::Vector3d tcp_W_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d F_env_W_ = Eigen::Vector3d::Zero();
-  double distance_m_ = 0.0;
 };
 
 // One epoch's world: the scene, its carpet and the two prepared grasps of the bars.
