@@ -307,7 +307,7 @@ struct CarpetPlan {
   double length_m = 0.0;
   double slack_m = 0.0;
 
-  CarpetPlan(const CarpetCarryConfig& c)
+  explicit CarpetPlan(const CarpetCarryConfig& c)
       : timeline(c),
         table_top_z_m(c.table_height_m),
         target{c.target_x_m, c.target_y_m, c.target_yaw_deg * kDegToRad},
@@ -607,7 +607,7 @@ class CarpetCarryHooks final : public EpisodeHooks {
   CarpetCarryHooks(TraceRecorder& trace, const CarpetCarryConfig& c, const CarpetPlan& plan,
                    double dt_s, CarpetWorlds& worlds, CarpetRobotController& first,
                    CarpetRobotController& second, const Eigen::Vector3d& grasp_first_W,
-                   const Eigen::Vector3d& grasp_second_W)
+                   const Eigen::Vector3d& grasp_second_W, int nodes_along)
       : trace_(trace),
         c_(c),
         plan_(plan),
@@ -615,6 +615,7 @@ class CarpetCarryHooks final : public EpisodeHooks {
         worlds_(worlds),
         robot_{&first, &second},
         grasp_point_{grasp_first_W, grasp_second_W},
+        nodes_along_(nodes_along),
         cycles_(worlds.epochs(),
                 {"placement_error_m", "yaw_error_deg", "distance_error_rms_m", "height_diff_rms_m",
                  "min_clearance_m", "peak_anchor_force_n", "carpet_touched_floor", "grasped"}) {
@@ -745,7 +746,7 @@ class CarpetCarryHooks final : public EpisodeHooks {
   // nodes run along its length first, row by row across).
   double carpet_yaw_rad(const World& w, SoftBodyHandle carpet) const {
     const int nodes = w.soft_node_count(carpet);
-    const int along = nodes_along_;
+    const int along = nodes_along_;  // nodes along the carpet's length
     Eigen::Vector2d first = Eigen::Vector2d::Zero();
     Eigen::Vector2d last = Eigen::Vector2d::Zero();
     for (int row = 0; row * along < nodes; ++row) {
@@ -774,10 +775,6 @@ class CarpetCarryHooks final : public EpisodeHooks {
     m.set("grasped", grasped_[0] && grasped_[1] ? 1.0 : 0.0);
   }
 
- public:
-  int nodes_along_ = 2;
-
- private:
   TraceRecorder& trace_;
   const CarpetCarryConfig& c_;
   const CarpetPlan& plan_;
@@ -785,6 +782,7 @@ class CarpetCarryHooks final : public EpisodeHooks {
   CarpetWorlds& worlds_;
   CarpetRobotController* robot_[2];
   Eigen::Vector3d grasp_point_[2];
+  int nodes_along_;
   WindowMetrics cycles_;
   std::array<bool, 2> held_ = {false, false};
   std::array<bool, 2> grasped_ = {false, false};
@@ -935,8 +933,7 @@ class CarpetCarryTask final : public Task {
     }
     CarpetWorlds worlds(std::move(epoch_worlds));
     CarpetCarryHooks hooks(context.trace, c, plan, dt_s, worlds, *robots[0], *robots[1], grasp_W[0],
-                           grasp_W[1]);
-    hooks.nodes_along_ = nodes_along;
+                           grasp_W[1], nodes_along);
     hooks.begin_epoch();
     ArmController* const controllers[] = {robots[0].get(), robots[1].get()};
     clock.ticks_per_window = clock.ticks;
@@ -989,14 +986,15 @@ class CarpetCarryTask final : public Task {
   // platforms would stand on the tables.
   static void check_layout(const CarpetCarryConfig& c, const CarpetPlan& plan,
                            const RobotLayout (&layout)[2]) {
-    const double table_end_m = 0.5 * c.length_m + kBarLengthM;
+    // The platform's edge at least 1 cm beyond the table's end (the bars' overhang past the
+    // carpet).
+    constexpr double kMinReachM = 0.40;
+    static_assert(kMinReachM >= kPlatformRadiusM + kBarLengthM + 0.01 - 1e-12);
+    if (c.reach_m < kMinReachM) {
+      throw InputError("robot.reach_m must be at least " + format_double(kMinReachM) + " m, got " +
+                       format_double(c.reach_m) + ": the platforms would stand against the tables");
+    }
     for (const RobotLayout& r : layout) {
-      if (std::abs(r.platform_K.x_m) - kPlatformRadiusM < table_end_m + 0.01) {
-        throw InputError("robot.reach_m must be at least " +
-                         format_double(kPlatformRadiusM + kBarLengthM - 0.5 * kBarLengthM + 0.01) +
-                         " m, got " + format_double(c.reach_m) +
-                         ": the platforms would stand against the tables");
-      }
       for (const PlanarPose& carpet : {plan.start, plan.target}) {
         const Eigen::Vector2d p = carpet.apply(Eigen::Vector2d(r.platform_K.x_m, r.platform_K.y_m));
         const double reach = std::max(std::abs(p.x()), std::abs(p.y()));
