@@ -78,6 +78,12 @@ TEST(CarpetCarry, IlcPlacesTheCarpetWithinGoalAndNeverTouchesTheFloor) {
               o.result.cycles[e - 1].get("distance_error_rms_m"))
         << describe(o);
   }
+  // Learned, the hands fight each other less through the carpet: the height difference and the
+  // peak force at the carpet's ends fall too (measured 0.019 m to 0.0029 m, 59 N to 36 N).
+  EXPECT_LT(o.result.metrics.get("height_diff_rms_m"),
+            0.5 * o.result.cycles.front().get("height_diff_rms_m"));
+  EXPECT_LT(o.result.metrics.get("peak_anchor_force_n"),
+            o.result.cycles.front().get("peak_anchor_force_n"));
   // ILC's first trial has nothing learned yet: it is the springs' feedback, bit for bit.
   EXPECT_EQ(o.result.cycles.front().get("distance_error_rms_m"),
             one_epoch("fb").result.metrics.get("distance_error_rms_m"));
