@@ -126,6 +126,8 @@ struct CarpetCarryConfig {
   double platform_damping_ns_per_m = 0.0;
   double yaw_stiffness_nm_per_rad = 0.0;
   double yaw_damping_nms_per_rad = 0.0;
+  double idle_stiffness_nm_per_rad = 0.0;
+  double idle_damping_nms_per_rad = 0.0;
   PeerChannelParams channel;
   double goal_placement_m = 0.0;
   double goal_yaw_deg = 0.0;
@@ -231,6 +233,10 @@ ParamBinding<CarpetCarryConfig> make_binding() {
          "N m/rad", "platform yaw servo stiffness");
   b.real("platform.yaw_damping_nms_per_rad", &C::yaw_damping_nms_per_rad, 800.0, positive,
          "N m s/rad", "platform yaw servo damping");
+  b.real("idle_arm.stiffness_nm_per_rad", &C::idle_stiffness_nm_per_rad, 50.0, positive, "N m/rad",
+         "joint stiffness holding each robot's idle left arm (gravity compensated)");
+  b.real("idle_arm.damping_nms_per_rad", &C::idle_damping_nms_per_rad, 1.0, positive, "N m s/rad",
+         "joint damping of the idle arms (low: ARMAR-III's light wrist)");
   b.include(&C::channel, channel_binding());
   b.real("goal.placement_m", &C::goal_placement_m, 0.03, positive, "m",
          "goal: the carpet's centre ends at most this far from its target");
@@ -560,6 +566,26 @@ class CarpetRobotController final : public ArmController {
   Eigen::Vector3d F_env_W_ = Eigen::Vector3d::Zero();
 };
 
+// Each robot's idle left arm, held at its start joint positions by a joint-space PD of its own:
+// the robot's servo of uncommanded dofs is damped too stiffly for ARMAR-III's light wrist at this
+// step and would chatter against the joints' velocity limits.
+class IdleArmController final : public ArmController {
+ public:
+  IdleArmController(double stiffness_nm_per_rad, double damping_nms_per_rad)
+      : stiffness_nm_per_rad_(stiffness_nm_per_rad), damping_nms_per_rad_(damping_nms_per_rad) {}
+  void step(const ArmObservation& o, const PeerMessage* /*peer*/, ArmCommand& command) override {
+    // Every epoch starts from the same configuration, in a fresh world.
+    if (o.window_tick == 0) q_hold_ = o.q;
+    command.mode = CommandMode::kJointTorque;
+    command.tau = stiffness_nm_per_rad_ * (q_hold_ - o.q) - damping_nms_per_rad_ * o.qdot;
+  }
+
+ private:
+  double stiffness_nm_per_rad_;
+  double damping_nms_per_rad_;
+  Eigen::VectorXd q_hold_;
+};
+
 // One epoch's world: the scene, its carpet and the two prepared grasps of the bars.
 struct CarpetWorld {
   std::unique_ptr<BulletArmsWorld> arms;
@@ -820,6 +846,7 @@ Eigen::VectorXd start_configuration(const RobotModel& model, const PlanarPose& p
 
 const char* const kRobotNames[2] = {"armar_a", "armar_b"};
 const char* const kSensorNames[2] = {"a_wrist", "b_wrist"};
+const char* const kIdleSensorNames[2] = {"a_left_wrist", "b_left_wrist"};
 const char* const kBarNames[2] = {"bar_a", "bar_b"};
 
 class CarpetCarryTask final : public Task {
@@ -935,14 +962,19 @@ class CarpetCarryTask final : public Task {
     CarpetCarryHooks hooks(context.trace, c, plan, dt_s, worlds, *robots[0], *robots[1], grasp_W[0],
                            grasp_W[1], nodes_along);
     hooks.begin_epoch();
-    ArmController* const controllers[] = {robots[0].get(), robots[1].get()};
+    IdleArmController idle[2] = {
+        IdleArmController(c.idle_stiffness_nm_per_rad, c.idle_damping_nms_per_rad),
+        IdleArmController(c.idle_stiffness_nm_per_rad, c.idle_damping_nms_per_rad)};
+    ArmController* const controllers[] = {robots[0].get(), robots[1].get(), &idle[0], &idle[1]};
+    // The robots hear each other; the idle arms hear nobody.
+    const PeerTopology topology{{1, 0, -1, -1}};
     clock.ticks_per_window = clock.ticks;
     clock.ticks *= c.epochs;
 
     TaskResult result;
     result.plant = Plant::kBullet;
     const EpisodeStats stats =
-        run_episode(clock, worlds, controllers, c.channel, PeerTopology::pair(), hooks, context);
+        run_episode(clock, worlds, controllers, c.channel, topology, hooks, context);
     result.take(stats);
     result.cycles = hooks.cycles(stats.windows);
     bool touched_any = false;
@@ -1019,6 +1051,8 @@ class CarpetCarryTask final : public Task {
                         {"platform_yaw", c.yaw_stiffness_nm_per_rad, c.yaw_damping_nms_per_rad}};
       specs.push_back(std::move(arm));
     }
+    // Arms 2 and 3: each robot's idle left arm.
+    for (int r = 0; r < 2; ++r) specs.push_back({kRobotNames[r], "left_arm", kIdleSensorNames[r]});
     return specs;
   }
 
@@ -1034,6 +1068,7 @@ class CarpetCarryTask final : public Task {
                              {}});
       spec.sensors.push_back({kSensorNames[r], kRobotNames[r], "right_hand"});
       if (!with_carpet) break;
+      spec.sensors.push_back({kIdleSensorNames[r], kRobotNames[r], "left_hand"});
     }
     if (!with_carpet) return spec;
     ContactMaterial material;
