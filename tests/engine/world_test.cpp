@@ -308,6 +308,41 @@ TEST(World, ConvexCupRestsOnStaticMeshTable) {
   EXPECT_LT(world.body_linear_velocity(cup).norm(), 1e-3);
 }
 
+// prepare_soft_contacts() builds the same distance-field cells Bullet would build on demand: a
+// cloth falling onto a table and sliding off its edge moves bit for bit the same.
+TEST(World, PreparingSoftContactsChangesNothingInTheMotion) {
+  auto run = [](bool prepared) {
+    World world;
+    world.add_ground();
+    Eigen::Isometry3d X_WTable = translation(0.3, 0.0, 0.25);
+    X_WTable.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    world.add_box("table", Eigen::Vector3d(0.6, 0.6, 0.5), 0.0, X_WTable);
+    SoftPatchParams patch;
+    patch.corner00_W = Eigen::Vector3d(0.0, -0.2, 0.7);
+    patch.corner10_W = Eigen::Vector3d(0.8, -0.2, 0.7);
+    patch.corner01_W = Eigen::Vector3d(0.0, 0.2, 0.7);
+    patch.nodes_x = 9;
+    patch.nodes_y = 5;
+    const SoftBodyHandle cloth = world.add_soft_patch("cloth", patch);
+    if (prepared) world.prepare_soft_contacts(cloth);
+    for (int i = 0; i < 1500; ++i) EXPECT_TRUE(world.step()) << world.status().to_string();
+    std::vector<Eigen::Vector3d> nodes;
+    for (int n = 0; n < world.soft_node_count(cloth); ++n) {
+      nodes.push_back(world.soft_node_position(cloth, n));
+    }
+    return nodes;
+  };
+  const std::vector<Eigen::Vector3d> lazy = run(false);
+  const std::vector<Eigen::Vector3d> prepared = run(true);
+  ASSERT_EQ(lazy.size(), prepared.size());
+  for (std::size_t n = 0; n < lazy.size(); ++n) {
+    EXPECT_EQ(lazy[n], prepared[n]) << "node " << n;
+  }
+  // The cloth landed on the table (top at 0.5 m) and its far end hangs over the edge.
+  EXPECT_NEAR(lazy[0].z(), 0.5, 0.02);
+  EXPECT_LT(lazy[8].z(), 0.45);
+}
+
 TEST(World, SoftPatchFallsFreelyWithItsAnchorAndRestsOnTheGround) {
   World world;
   world.add_ground();

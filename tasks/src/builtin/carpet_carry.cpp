@@ -19,7 +19,8 @@
 // is lowered, so that it lands as planned). `ilc` also learns the coupling over epochs as a
 // feed-forward on the epoch's phase (current-iteration ILC, P3 eq 10, the spring forces as its
 // errors). Every epoch runs in a fresh world built before the loop; what was learned stays in the
-// controllers. The carpet collides with the tables, the floor and the robots.
+// controllers. The carpet collides with the tables, the floor and the robots. Each robot's left
+// arm is idle, held by a joint PD of its own.
 //
 // Metrics per epoch (`cycles`; the run's are the last epoch's): `placement_error_m` (the carpet's
 // centre, the mean of its nodes, against the target in the horizontal plane, at the end of the

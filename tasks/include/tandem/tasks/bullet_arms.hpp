@@ -61,7 +61,10 @@ struct ArmSpec {
 /// impedance damps towards is the chain's own, relative to the chain's root link, so a controller
 /// whose platform moves (ArmSpec::servo_dofs) subtracts the platform's part from the TCP twist it
 /// commands.
-/// Gains of the joint servo that holds a robot's dofs that no arm commands.
+/// Gains of the joint servo that holds a robot's dofs that no arm commands. The default damping
+/// suits heavy dofs (a platform, a hip); a light one left to it (ARMAR-III's wrist, ~0.005 kg m^2
+/// with the hand) is past the explicit step's stability bound at 1 ms and chatters against its
+/// velocity limit: command such an arm instead (a joint PD of its own).
 struct JointHold {
   double stiffness = 2000.0;  ///< [N m/rad | N/m]
   double damping = 100.0;     ///< [N m s/rad | N s/m]
