@@ -258,11 +258,11 @@ double minimum_jerk_blend(double s) {
 // The timeline of the demonstrations and of an epoch [s from its start].
 struct Timeline {
   double closed_s = 0.0;   // hands on the bars
-  double lift_at_s = 0.0;  // lift begins (coupling on)
+  double lift_at_s = 0.0;  // lift begins (the springs on)
   double lifted_s = 0.0;   // carry begins
   double carried_s = 0.0;  // carry done
-  double settled_s = 0.0;  // hold after the carry done, lowering begins
-  double lowered_s = 0.0;  // carpet set down: released (coupling off)
+  double settled_s = 0.0;  // hold after the carry done (the springs off), lowering begins
+  double lowered_s = 0.0;  // carpet set down: released
   double end_s = 0.0;
 
   explicit Timeline(const CarpetCarryConfig& c) {
@@ -292,7 +292,8 @@ struct Timeline {
   bool coupled(double t_s) const { return t_s >= lift_at_s && t_s < settled_s; }
 };
 
-// The carpet's frame K: origin at its centre on the table top, x along its length, z up.
+// A pose in the horizontal plane. The carpet's frame K has its origin at the carpet's centre on
+// the table top, x along its length, z up.
 struct PlanarPose {
   double x_m = 0.0;
   double y_m = 0.0;
@@ -361,8 +362,8 @@ RobotLayout layout_robot(const CarpetCarryConfig& c, double side,
 }
 
 // A robot's demonstration sampled every dt_s from 0 to lowered_s: the platform's x, y, yaw and
-// the hand's position in W. Robot `offset` carries the second robot's deviation (distance and
-// height, on during the carry).
+// the hand's position in W. With `deviates`, the second robot's deviation (distance and height,
+// on while the carpet is carried).
 struct Demonstration {
   Eigen::MatrixXd platform;  // T x 3: x, y [m], yaw [rad] (joint values)
   Eigen::MatrixXd hand;      // T x 3 in W
@@ -417,10 +418,11 @@ Demonstration demonstrate(const CarpetCarryConfig& c, const CarpetPlan& plan, co
 
 // One robot's controller: a DMP of its platform (x, y, yaw; the platform's joint servo follows
 // it) and a DMP of its right hand's position in W at its start orientation turned with the
-// platform (Cartesian impedance). Coupled, during lift, carry and lowering, two virtual springs
+// platform (Cartesian impedance). Coupled, during lift, carry and its hold, two virtual springs
 // to the peer's hand (P2 eq 10) give velocity coupling along the hand-to-hand direction and in
-// height, added to the hand DMP and (horizontally) to the platform DMP; `ilc` adds what it learned
-// on the epoch's phase (P3 eq 10, the spring forces as the errors).
+// height; it moves an offset of the hand and (horizontally) the platform from the DMPs' path,
+// which relaxes back onto it. `ilc` adds what it learned on the epoch's phase (P3 eq 10, the
+// spring forces as the errors).
 class CarpetRobotController final : public ArmController {
  public:
   CarpetRobotController(const CarpetCarryConfig& c, const CarpetPlan& plan, CarpetController kind,
