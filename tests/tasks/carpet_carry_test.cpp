@@ -157,6 +157,19 @@ TEST(CarpetCarry, OutOfReachScenariosAreRefusedNamingTheLimit) {
   EXPECT_EQ(target.rfind("target out of reach: a platform would drive to (", 0), 0U) << target;
   EXPECT_NE(target.find("beyond its joints' range of 5 m (target.x_m 5"), std::string::npos)
       << target;
+  // 3 m along x in the 4 s carry: the first robot's platform would need 1.48 m/s on an axis
+  // limited to 1 m/s.
+  EXPECT_EQ(refusal({{"target.x_m", "3"}}),
+            "phase.carry_s must be at least 6.6 s for this target, got 4: robot 'armar_a' would "
+            "drive platform_x at 1.48 m/s, beyond 90 % of its limit of 1 m/s (target.x_m 3, "
+            "target.y_m 1.5, target.yaw_deg -15)");
+  // A quarter turn sweeps the first robot through the side table's end.
+  const std::string path = refusal({{"target.yaw_deg", "90"}, {"phase.carry_s", "7"}});
+  EXPECT_EQ(path.rfind("target out of reach: robot 'armar_a' would drive its platform into the "
+                       "side table on the way",
+                       0),
+            0U)
+      << path;
 }
 
 }  // namespace

@@ -77,6 +77,8 @@ constexpr double kBaseZM = 0.01;
 // ARMAR-III's platform radius [m] (robots/armar3/armar3.urdf) and its platform joints' range.
 constexpr double kPlatformRadiusM = 0.35;
 constexpr double kPlatformLimitM = 5.0;
+// The tables are this much wider than the carpet [m].
+constexpr double kTableMarginM = 0.6;
 // Time constant of the low-pass on the wrist force behind `peak_anchor_force_n` [s].
 constexpr double kForceFilterS = 0.02;
 
@@ -167,9 +169,9 @@ ParamBinding<CarpetCarryConfig> make_binding() {
          "height of the side table and of the target table");
   b.real("target.x_m", &C::target_x_m, 0.3, ParamRange::closed(-10.0, 10.0), "m",
          "carpet centre on the target table, from its centre on the side table, along x of W");
-  b.real("target.y_m", &C::target_y_m, 1.4, ParamRange::closed(-10.0, 10.0), "m",
+  b.real("target.y_m", &C::target_y_m, 1.5, ParamRange::closed(-10.0, 10.0), "m",
          "same along y of W");
-  b.real("target.yaw_deg", &C::target_yaw_deg, 20.0, ParamRange::closed(-180.0, 180.0), "deg",
+  b.real("target.yaw_deg", &C::target_yaw_deg, -15.0, ParamRange::closed(-180.0, 180.0), "deg",
          "carpet heading on the target table, from its heading on the side table");
   b.real("robot.reach_m", &C::reach_m, 0.45, ParamRange::closed(0.2, 0.8), "m",
          "each platform's centre stands this far beyond its carpet end, along the carpet");
@@ -887,13 +889,14 @@ class CarpetCarryTask final : public Task {
 
     // The right hand's start pose in its platform's frame.
     Eigen::Isometry3d X_PTcp0;
+    std::shared_ptr<const RobotModel> model;
     {
       SceneSpec probe_spec = scene_spec(c, false);
       std::vector<ArmSpec> probe_arms = arm_specs(c);
       probe_arms.resize(1);
       BulletArmsWorld probe(build_scene(probe_spec, *context.assets), probe_arms);
-      const Eigen::VectorXd q0 =
-          start_configuration(*probe.scene().robot_model(kRobotNames[0]), {});
+      model = probe.scene().robot_model(kRobotNames[0]);
+      const Eigen::VectorXd q0 = start_configuration(*model, {});
       probe.set_robot_configuration(0, q0);
       X_PTcp0 = Eigen::Translation3d(0.0, 0.0, -kBaseZM) * probe.tcp_pose(0);
     }
@@ -908,6 +911,8 @@ class CarpetCarryTask final : public Task {
     PlanarPose platform_start_W[2];
     for (int r = 0; r < 2; ++r) {
       const Demonstration demo = demonstrate(c, plan, layout[r], r == 1, dt_s);
+      check_platform_speed(c, *model, demo, kRobotNames[r], dt_s);
+      check_platform_path(c, demo, kRobotNames[r]);
       DiscreteDmpFit platform = fit_discrete_dmp(dmp_params, demo.platform, dt_s);
       DiscreteDmpFit hand = fit_discrete_dmp(dmp_params, demo.hand, dt_s);
       robots.push_back(std::make_unique<CarpetRobotController>(
@@ -1045,6 +1050,72 @@ class CarpetCarryTask final : public Task {
     }
   }
 
+  // Refuses a carry the platforms cannot drive in `phase.carry_s`: the demonstration's platform
+  // speed must stay within 90 % of each platform joint's velocity limit (1 m/s and 1 rad/s for
+  // ARMAR-III), leaving room for the coupling. Only the carry moves the platforms, so the speed
+  // scales with 1 / carry_s.
+  static void check_platform_speed(const CarpetCarryConfig& c, const RobotModel& model,
+                                   const Demonstration& demo, const char* robot, double dt_s) {
+    constexpr double kShare = 0.9;
+    const char* const joints[3] = {"platform_x", "platform_y", "platform_yaw"};
+    for (int k = 0; k < 3; ++k) {
+      const double limit = model.dof(model.dof_index(joints[k])).velocity_limit;
+      if (limit <= 0.0) continue;
+      const Eigen::Index rows = demo.platform.rows();
+      const double speed =
+          rows < 2 ? 0.0
+                   : (demo.platform.col(k).tail(rows - 1) - demo.platform.col(k).head(rows - 1))
+                             .cwiseAbs()
+                             .maxCoeff() /
+                         dt_s;
+      if (speed > kShare * limit) {
+        const double needed_s = std::ceil(c.carry_s * speed / (kShare * limit) * 10.0) / 10.0;
+        const std::string unit = k < 2 ? " m/s" : " rad/s";
+        throw InputError("phase.carry_s must be at least " + format_double(needed_s) +
+                         " s for this target, got " + format_double(c.carry_s) + ": robot '" +
+                         robot + "' would drive " + joints[k] + " at " +
+                         format_double(std::round(speed * 100.0) / 100.0) + unit +
+                         ", beyond 90 % of its limit of " + format_double(limit) + unit +
+                         " (target.x_m " + format_double(c.target_x_m) + ", target.y_m " +
+                         format_double(c.target_y_m) + ", target.yaw_deg " +
+                         format_double(c.target_yaw_deg) + ")");
+      }
+    }
+  }
+
+  // Refuses a carry along which a platform would drive into a table: the demonstration's platform
+  // centres, sampled about a thousand times, must stay a platform radius outside both
+  // tables' footprints. The robots drive straight along the carpet's planned motion and do not
+  // plan around obstacles.
+  static void check_platform_path(const CarpetCarryConfig& c, const Demonstration& demo,
+                                  const char* robot) {
+    const Eigen::Vector2d half(0.5 * (c.length_m + 2.0 * kBarLengthM),
+                               0.5 * (c.width_m + kTableMarginM));
+    const PlanarPose tables[2] = {{}, {c.target_x_m, c.target_y_m, c.target_yaw_deg * kDegToRad}};
+    const char* const names[2] = {"side table", "target table"};
+    const Eigen::Index rows = demo.platform.rows();
+    const Eigen::Index every = std::max<Eigen::Index>(1, rows / 1000);
+    for (Eigen::Index i = 0; i < rows; i += every) {
+      for (int t = 0; t < 2; ++t) {
+        const Eigen::Vector2d d(demo.platform(i, 0) - tables[t].x_m,
+                                demo.platform(i, 1) - tables[t].y_m);
+        const double cs = std::cos(tables[t].yaw_rad);
+        const double sn = std::sin(tables[t].yaw_rad);
+        const Eigen::Vector2d local(cs * d.x() + sn * d.y(), -sn * d.x() + cs * d.y());
+        const Eigen::Vector2d outside = (local.cwiseAbs() - half).cwiseMax(0.0);
+        if (outside.norm() < kPlatformRadiusM) {
+          throw InputError(std::string("target out of reach: robot '") + robot +
+                           "' would drive its platform into the " + names[t] + " on the way (at " +
+                           format_double(std::round(100.0 * static_cast<double>(i) /
+                                                    static_cast<double>(rows - 1))) +
+                           " % of its path; target.x_m " + format_double(c.target_x_m) +
+                           ", target.y_m " + format_double(c.target_y_m) + ", target.yaw_deg " +
+                           format_double(c.target_yaw_deg) + ")");
+        }
+      }
+    }
+  }
+
   static std::vector<ArmSpec> arm_specs(const CarpetCarryConfig& c) {
     std::vector<ArmSpec> specs;
     for (int r = 0; r < 2; ++r) {
@@ -1079,7 +1150,7 @@ class CarpetCarryTask final : public Task {
     // Wide enough that the carpet's edges lie well inside the table top: Bullet's soft-rigid
     // collision reads a sparse distance field of 0.25 m cells, which lets nodes near a box's edge
     // sink into it.
-    const Eigen::Vector3d table_size(c.length_m + 2.0 * kBarLengthM, c.width_m + 0.6,
+    const Eigen::Vector3d table_size(c.length_m + 2.0 * kBarLengthM, c.width_m + kTableMarginM,
                                      c.table_height_m);
     const PlanarPose tables[2] = {{}, {c.target_x_m, c.target_y_m, c.target_yaw_deg * kDegToRad}};
     const char* const table_names[2] = {"side_table", "target_table"};
