@@ -91,7 +91,7 @@ TEST(CarpetCarry, IlcPlacesTheCarpetWithinGoalAndNeverTouchesTheFloor) {
 
 // Uncoupled, the second robot's demonstration holds its end 12 cm closer and 8 cm higher during
 // the carry: the hands' distance misses the springs' rest by more than 3 times what the springs'
-// feedback leaves (measured 0.123 m against 0.034 m, 3.6 times), and the uncoupled run misses the
+// feedback leaves (measured 0.122 m against 0.034 m, 3.6 times), and the uncoupled run misses the
 // distance goal while the coupled one meets it.
 TEST(CarpetCarry, UncoupledHasThreeTimesTheDistanceErrorOfFeedback) {
   const RunOutcome& uncoupled = one_epoch("uncoupled");
