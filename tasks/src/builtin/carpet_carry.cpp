@@ -543,11 +543,15 @@ class CarpetRobotController final : public ArmController {
 
   const Eigen::Vector3d& tcp_W() const { return tcp_W_; }
   const Eigen::Vector3d& F_env_W() const { return F_env_W_; }
-  const Eigen::VectorXd& desired_hand_W() const { return hand_state_.y; }
-  const Eigen::VectorXd& desired_platform() const { return platform_state_.y; }
-  // This tick's spring forces (distance, height) [N] and coupling terms [m].
+  // The commanded hand position in W and platform pose (x, y, yaw): the DMPs' path plus the
+  // coupling's offset.
+  Eigen::Vector3d desired_hand_W() const { return hand_state_.y + offset_W_; }
+  Eigen::Vector3d desired_platform() const {
+    return {platform_state_.y[0] + offset_W_.x(), platform_state_.y[1] + offset_W_.y(),
+            platform_state_.y[2]};
+  }
+  // This tick's spring forces (distance, height) [N].
   const Eigen::VectorXd& spring_force_n() const { return error_; }
-  const Eigen::VectorXd& coupling() const { return coupling_; }
 
  private:
   const CarpetCarryConfig& c_;
