@@ -94,6 +94,7 @@ if(TARGET tandem_tasks)
   tandem_add_test(tasks/coaching_test.cpp LIBS tandem::tasks)
   tandem_add_test(tasks/lwr_pair_test.cpp LIBS tandem::tasks)
   tandem_add_test(tasks/box_carry_test.cpp LIBS tandem::tasks)
+  tandem_add_test(tasks/carpet_carry_test.cpp LIBS tandem::tasks)
   tandem_add_test(tasks/bullet_arms_test.cpp LIBS tandem::tasks)
   tandem_add_test(tasks/trace_metrics_test.cpp LIBS tandem::tasks)
   tandem_add_test(tasks/task_registry_test.cpp LIBS tandem::tasks)
@@ -119,6 +120,7 @@ if(TARGET tandem)
   tandem_add_report_test(lwr_pair lwr-pair left/lwr_pad --set record.contacts=true)
   tandem_add_report_test(box_carry box-carry box --controller fb --set epochs=1
                          --set record.contacts=true)
+  tandem_add_report_test(carpet_carry carpet-carry bar_a --controller fb --set epochs=1)
   tandem_add_report_test(moving_contact moving-contact none --controller fb+ff
                          --set duration_s=4 --set goal.force_rms_n=4)
   add_test(NAME report.compare_moving_contact
