@@ -89,6 +89,12 @@ void BM_CarpetCarryEpoch(benchmark::State& state) {
 }
 BENCHMARK(BM_CarpetCarryEpoch)->Unit(benchmark::kMillisecond);
 
+// table-wipe with one wiping period after the approach (its real-time factor covers both).
+void BM_TableWipePeriodDiff(benchmark::State& state) {
+  run_bullet(state, "table-wipe", "diff", {tandem::parse_set_argument("periods=1")});
+}
+BENCHMARK(BM_TableWipePeriodDiff)->Unit(benchmark::kMillisecond);
+
 // One tick of a lossy, delayed channel: send, then receive.
 void BM_PeerChannelTick(benchmark::State& state) {
   std::mt19937_64 rng(1);

@@ -1,0 +1,541 @@
+// `table-wipe`: a KUKA LWR 4+ wipes a table in Bullet (P1, report 2.1). The wiping path is learned:
+// the task makes a noisy, human-like periodic demonstration of unknown frequency (a base
+// oscillation along x with two harmonics and noise, `demo.*`), the primitives' adaptive
+// frequency oscillators find its base frequency (`freq.method`), one period is cut out of it and a
+// periodic DMP of the TCP's x and z is fitted. The robot then approaches the table from above
+// until its wrist reads contact (it is never told the table's height), and wipes under Cartesian
+// impedance while one of the three force adaptation laws of P1 (eq 10-16: `velocity-resolved`,
+// `direct`, `diff`) shapes the DMP's height from the force the wrist sensor reads, towards the
+// reference force (constant, or a sine for P1 Fig 5). The pad on the flange is the sponge: its
+// contact with the table is compliant (`sponge.stiffness_n_per_m`). Tables: `flat`, or `tilted`
+// about y by `surface.slope_deg`.
+//
+// Metrics per wiping period (`cycles`, counted from the first contact): `force_rms_n` and
+// `force_max_abs_error_n` (reference against the wrist's reading), `contact_fraction` (ticks at
+// which the pad touches the table); overall the last period's, `frequency_hz` (extracted),
+// `frequency_error` (relative to `demo.frequency_hz`), `contact_time_s` (when contact was found)
+// and `wiped_area_m2`, the area of the table the pad's footprint swept while touching it (5 mm
+// cells).
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <numbers>
+#include <random>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "tandem/core/format.hpp"
+#include "tandem/core/input_error.hpp"
+#include "tandem/engine/trace_recorder.hpp"
+#include "tandem/primitives/basis.hpp"
+#include "tandem/primitives/dmp_fit.hpp"
+#include "tandem/primitives/force_adaptation.hpp"
+#include "tandem/primitives/frequency.hpp"
+#include "tandem/primitives/periodic_dmp.hpp"
+#include "tandem/tasks/assets.hpp"
+#include "tandem/tasks/bullet_arms.hpp"
+#include "tandem/tasks/param_binding.hpp"
+#include "tandem/tasks/schema_pieces.hpp"
+#include "tandem/tasks/task.hpp"
+
+namespace tandem {
+
+namespace {
+
+enum class SurfaceShape { kFlat, kTilted };
+enum class ReferenceShape { kConstant, kSine };
+
+const ChoiceTable<SurfaceShape> kSurfaces{{"flat", SurfaceShape::kFlat},
+                                          {"tilted", SurfaceShape::kTilted}};
+const ChoiceTable<ReferenceShape> kReferences{{"constant", ReferenceShape::kConstant},
+                                              {"sine", ReferenceShape::kSine}};
+const ChoiceTable<ForceAdaptationMethod> kMethods{
+    {"velocity-resolved", ForceAdaptationMethod::kVelocityResolved},
+    {"direct", ForceAdaptationMethod::kDirect},
+    {"diff", ForceAdaptationMethod::kDiff}};
+const ChoiceTable<FrequencyMethod> kFrequencyMethods{{"afo-pool", FrequencyMethod::kAfoPool},
+                                                     {"afo-fourier", FrequencyMethod::kAfoFourier}};
+
+// The pad on the LWR's flange: 40 x 40 mm (robots/lwr/lwr.urdf); its face is the TCP.
+constexpr double kPadSideM = 0.04;
+// The approach stops when the TCP lags this far above its descending target [m]: the arm cannot
+// go lower there.
+constexpr double kLostTrackM = 0.05;
+// Cells of the wiped-area grid [m].
+constexpr double kCellM = 0.005;
+
+struct TableWipeConfig {
+  WorldConfig world;
+  int periods = 0;
+  double demo_frequency_hz = 0.0;
+  double demo_amplitude_m = 0.0;
+  double demo_harmonics = 0.0;
+  double demo_noise_m = 0.0;
+  int demo_periods = 0;
+  double demo_height_m = 0.0;
+  FrequencyMethod freq_method = FrequencyMethod::kAfoFourier;
+  SurfaceShape surface = SurfaceShape::kFlat;
+  double slope_deg = 0.0;
+  double table_x_m = 0.0;
+  double table_below_m = 0.0;
+  ReferenceShape reference = ReferenceShape::kConstant;
+  double force_n = 0.0;
+  double force_amplitude_n = 0.0;
+  double sponge_stiffness = 0.0;
+  double sponge_damping = 0.0;
+  double friction = 0.0;
+  double approach_speed = 0.0;
+  double approach_max_s = 0.0;
+  int kernels = 0;
+  double k_p = 0.0;
+  double k_d = 0.0;
+  double k_direct = 0.0;
+  double k_diff = 0.0;
+  double p_floor = 0.0;
+  ImpedanceConfig impedance;
+  double goal_force_rms_n = 0.0;
+  double goal_contact = 0.0;
+};
+
+ParamBinding<TableWipeConfig> make_binding() {
+  using C = TableWipeConfig;
+  const auto positive = ParamRange::positive();
+  const auto non_negative = ParamRange::non_negative();
+  ParamBinding<C> b;
+  b.include(&C::world, world_binding(WorldConfig{1e-3, 10, 100.0}, true));
+  b.integer("periods", &C::periods, 6, ParamRange::closed(1, 1000),
+            "wiping periods after the first contact");
+  b.real("demo.frequency_hz", &C::demo_frequency_hz, 0.25, ParamRange::closed(0.1, 3.0), "Hz",
+         "base frequency of the generated demonstration (the robot extracts it)");
+  b.real("demo.amplitude_m", &C::demo_amplitude_m, 0.08, ParamRange::closed(0.01, 0.3), "m",
+         "amplitude of the demonstration's base oscillation along x");
+  b.real("demo.harmonics", &C::demo_harmonics, 0.25, ParamRange::closed(0.0, 0.5), "",
+         "amplitudes of the 2nd and 3rd harmonics relative to the base (0.6 and 0.4 of it)");
+  b.real("demo.noise_m", &C::demo_noise_m, 0.002, ParamRange::closed(0.0, 0.05), "m",
+         "standard deviation of the demonstration's white noise, per sample");
+  b.integer("demo.periods", &C::demo_periods, 8, ParamRange::closed(3, 100),
+            "length of the demonstration in base periods");
+  b.real("demo.height_m", &C::demo_height_m, 0.04, ParamRange::closed(0.0, 0.3), "m",
+         "the demonstration wipes this far above the table (the robot finds the table itself)");
+  b.choice("freq.method", &C::freq_method, kFrequencyMethods, FrequencyMethod::kAfoFourier,
+           "frequency extraction: a pool of adaptive oscillators, or one with an adaptive "
+           "Fourier series (primitives/frequency.hpp)");
+  b.choice("surface.shape", &C::surface, kSurfaces, SurfaceShape::kFlat,
+           "the table top: flat, or tilted about y");
+  b.real("surface.slope_deg", &C::slope_deg, 10.0, ParamRange::closed(-30.0, 30.0), "deg",
+         "tilt of the tilted table along x (rising towards +x for a positive slope)");
+  b.real("table.x_m", &C::table_x_m, 0.0, ParamRange::closed(-0.3, 0.3), "m",
+         "table centre along x from the TCP's start");
+  b.real("table.below_m", &C::table_below_m, 0.08, ParamRange::closed(0.0, 0.5), "m",
+         "table top under the TCP's start, at the table's centre");
+  b.choice("reference.shape", &C::reference, kReferences, ReferenceShape::kConstant,
+           "desired force: constant, or a sine at the wiping frequency (P1 Fig 5)");
+  b.real("reference.force_n", &C::force_n, 6.0, ParamRange::closed(0.5, 100.0), "N",
+         "desired (mean) pressing force F0");
+  b.real("reference.amplitude_n", &C::force_amplitude_n, 2.0, ParamRange::closed(0.0, 50.0), "N",
+         "amplitude of the sinusoidal reference");
+  b.real("sponge.stiffness_n_per_m", &C::sponge_stiffness, 3000.0, positive, "N/m",
+         "contact stiffness of the sponge (the pad) on the table, per contact point");
+  b.real("sponge.damping_n_s_per_m", &C::sponge_damping, 60.0, non_negative, "N s/m",
+         "contact damping of the sponge, per contact point");
+  b.real("sponge.friction", &C::friction, 0.3, ParamRange::closed(0.0, 2.0), "",
+         "friction between the sponge and the table");
+  b.real("approach.speed_m_per_s", &C::approach_speed, 0.04, ParamRange::closed(0.001, 0.5), "m/s",
+         "the TCP descends this fast until the wrist reads half the reference force");
+  b.real("approach.max_s", &C::approach_max_s, 5.0, positive, "s",
+         "time allowed to find the table; then the run fails");
+  b.integer("dmp.kernels", &C::kernels, 25, ParamRange::closed(2, 500),
+            "von Mises kernels of the periodic DMP");
+  b.real("adapt.k_p", &C::k_p, 0.015, positive, "m/(N s)",
+         "velocity-resolved force gain k_p (P1 eq 10)");
+  b.real("adapt.k_d", &C::k_d, 0.0, non_negative, "m/N",
+         "velocity-resolved derivative gain k_d (P1 eq 12-13)");
+  b.real("adapt.k_direct", &C::k_direct, 1.0, positive, "1/N",
+         "Direct gain k_l (P1 eq 14), forcing-term units per N");
+  b.real("adapt.k_diff", &C::k_diff, 1.5e-3, positive, "m/N",
+         "Diff gain k_l (P1 eq 16), path displacement per N");
+  b.real("adapt.p_floor", &C::p_floor, 0.1, positive, "",
+         "lower bound on the ILWR P_i (keeps Direct and Diff adapting)");
+  b.include(&C::impedance, impedance_binding("impedance", {1000.0, 500.0, 100.0, 60.0, 1.0}));
+  b.real("goal.force_rms_n", &C::goal_force_rms_n, 2.0, positive, "N",
+         "goal: RMS force error over the last period at most this");
+  b.real("goal.contact_fraction", &C::goal_contact, 0.95, ParamRange::closed(0.0, 1.0), "",
+         "goal: the pad touches the table over at least this fraction of the last period");
+  return b;
+}
+
+// The generated demonstration: x(t) = A (sin w t + 0.6 h sin(2 w t + 0.7) + 0.4 h sin(3 w t +
+// 1.9)) + noise, z(t) = height + noise, sampled at the control rate for `demo.periods` periods.
+Eigen::MatrixXd demonstration(const TableWipeConfig& c, const Eigen::Vector3d& start, double dt_s,
+                              std::mt19937_64& rng) {
+  const double w = 2.0 * std::numbers::pi * c.demo_frequency_hz;
+  const int samples =
+      static_cast<int>(std::lround(c.demo_periods / c.demo_frequency_hz / dt_s)) + 1;
+  std::normal_distribution<double> noise(0.0, 1.0);
+  Eigen::MatrixXd demo(samples, 2);
+  for (int i = 0; i < samples; ++i) {
+    const double t = i * dt_s;
+    const double x = std::sin(w * t) + 0.6 * c.demo_harmonics * std::sin(2.0 * w * t + 0.7) +
+                     0.4 * c.demo_harmonics * std::sin(3.0 * w * t + 1.9);
+    demo(i, 0) = start.x() + c.demo_amplitude_m * x + c.demo_noise_m * noise(rng);
+    demo(i, 1) = start.z() + c.demo_noise_m * noise(rng);
+  }
+  return demo;
+}
+
+// The arm: first down until the wrist reads contact, then the periodic DMP of (x, z) with the
+// height adapted by one of P1's laws (ForceAdaptation) from the wrist's force.
+class WipeController final : public ArmController {
+ public:
+  WipeController(const TableWipeConfig& c, ForceAdaptationMethod method, PeriodicDmpFit fit,
+                 const Eigen::Isometry3d& X_WT0, double dt_s)
+      : c_(c),
+        dt_s_(dt_s),
+        dmp_(std::move(fit.dmp)),
+        state_(fit.initial_state),
+        workspace_(dmp_.make_workspace()),
+        activation_(dmp_.kernels()),
+        adaptation_(dmp_, adaptation_params(c, method)),
+        no_velocity_coupling_(Eigen::VectorXd::Zero(2)),
+        acceleration_coupling_(Eigen::VectorXd::Zero(2)),
+        goal_(dmp_.goal()),
+        X_WT0_(X_WT0),
+        z_(X_WT0.translation().z()) {}
+
+  double desired_n(double t) const {
+    if (c_.reference == ReferenceShape::kConstant) return c_.force_n;
+    return c_.force_n + c_.force_amplitude_n * std::sin(dmp_.omega_rad_per_s() * t);
+  }
+
+  void step(const ArmObservation& o, const PeerMessage* /*peer*/, ArmCommand& command) override {
+    measured_n_ = -o.F_env_W[2];  // the pad presses down on the table
+    tcp_W_ = o.X_WTcp.translation();
+    command.mode = CommandMode::kImpedance;
+    command.X_WT = X_WT0_;
+    command.V_WT_W.setZero();
+    if (!in_contact_) {
+      // Approach: straight down at the DMP's first x until half the reference force is read.
+      if (!out_of_reach_ && measured_n_ >= 0.5 * c_.force_n) {
+        in_contact_ = true;
+        contact_time_s_ = o.time_s;
+        // The wiping path starts where the table was found.
+        goal_[1] += tcp_W_.z() - state_.y[1];
+        dmp_.set_goal(goal_);
+        state_.y[1] = tcp_W_.z();
+        wipe_start_tick_ = o.tick;
+      } else if (tcp_W_.z() - z_ > kLostTrackM) {
+        // The TCP no longer follows the descent: the arm's reach ends above the table. Hold.
+        out_of_reach_ = true;
+        command.X_WT.translation() << state_.y[0], X_WT0_.translation().y(), z_;
+        c_.impedance.apply(command);
+        return;
+      } else {
+        z_ -= c_.approach_speed * dt_s_;
+        command.X_WT.translation() << state_.y[0], X_WT0_.translation().y(), z_;
+        command.V_WT_W[2] = -c_.approach_speed;
+        c_.impedance.apply(command);
+        return;
+      }
+    }
+    const double t = static_cast<double>(o.tick - wipe_start_tick_) * dt_s_;
+    desired_now_n_ = desired_n(t);
+    previous_phase_ = state_.phase_rad;
+    dmp_.basis().evaluate(state_.phase_rad, activation_);
+    adaptation_.step(dmp_, state_, activation_, desired_now_n_, measured_n_, dt_s_);
+    acceleration_coupling_[1] = adaptation_.acceleration_feedback(desired_now_n_, measured_n_);
+    dmp_.step(state_, dt_s_, workspace_, activation_, no_velocity_coupling_,
+              acceleration_coupling_);
+    command.X_WT.translation() << state_.y[0], X_WT0_.translation().y(), state_.y[1];
+    command.V_WT_W[0] = dmp_.omega_rad_per_s() * state_.z[0];
+    command.V_WT_W[2] = dmp_.omega_rad_per_s() * state_.z[1];
+    c_.impedance.apply(command);
+  }
+
+  bool in_contact() const { return in_contact_; }
+  bool out_of_reach() const { return out_of_reach_; }
+  double lowest_z_m() const { return z_; }
+  // A new wiping period began at this tick (the DMP's phase wrapped through 2 pi).
+  bool period_wrapped() const { return in_contact_ && state_.phase_rad < previous_phase_; }
+  double contact_time_s() const { return contact_time_s_; }
+  double measured_n() const { return measured_n_; }
+  double desired_now_n() const { return desired_now_n_; }
+  const Eigen::Vector3d& tcp_W() const { return tcp_W_; }
+  double desired_x() const { return state_.y[0]; }
+  double desired_z() const { return state_.y[1]; }
+
+ private:
+  static ForceAdaptationParams adaptation_params(const TableWipeConfig& c,
+                                                 ForceAdaptationMethod method) {
+    ForceAdaptationParams adapt;
+    adapt.method = method;
+    adapt.dof = 1;               // z
+    adapt.pressing_sign = -1.0;  // moving towards -z presses harder
+    adapt.force_gain_m_per_n_s = c.k_p;
+    adapt.derivative_gain_m_per_n = c.k_d;
+    adapt.direct_gain_per_n = c.k_direct;
+    adapt.diff_gain_m_per_n = c.k_diff;
+    adapt.p_floor = c.p_floor;
+    return adapt;
+  }
+
+  const TableWipeConfig& c_;
+  double dt_s_;
+  PeriodicDmp dmp_;
+  PeriodicDmpState state_;
+  PeriodicDmpWorkspace workspace_;
+  BasisActivation activation_;
+  ForceAdaptation adaptation_;
+  Eigen::VectorXd no_velocity_coupling_;
+  Eigen::VectorXd acceleration_coupling_;
+  Eigen::VectorXd goal_;
+  Eigen::Isometry3d X_WT0_;
+  double z_;
+  bool in_contact_ = false;
+  bool out_of_reach_ = false;
+  double contact_time_s_ = -1.0;
+  std::int64_t wipe_start_tick_ = 0;
+  double previous_phase_ = 0.0;
+  double measured_n_ = 0.0;
+  double desired_now_n_ = 0.0;
+  Eigen::Vector3d tcp_W_ = Eigen::Vector3d::Zero();
+};
+
+// Per wiping period: the force error and whether the pad touches the table; the wiped area.
+class WipeHooks final : public EpisodeHooks {
+ public:
+  WipeHooks(const TableWipeConfig& c, TraceRecorder& trace, BulletArmsWorld& world,
+            const WipeController& arm, const Eigen::Vector3d& table_centre_W)
+      : c_(c),
+        trace_(trace),
+        world_(world),
+        arm_(arm),
+        pad_(world.scene().robot("lwr"),
+             world.scene().world().multibody(world.scene().robot("lwr")).link_index("lwr_pad")),
+        table_(world.scene().body("table")),
+        cycles_(c.periods, {"force_rms_n", "force_max_abs_error_n", "contact_fraction"}) {
+    col_x_ = trace.add_column("tcp_x_m");
+    col_z_ = trace.add_column("tcp_z_m");
+    col_desired_x_ = trace.add_column("desired_x_m");
+    col_desired_z_ = trace.add_column("desired_z_m");
+    col_force_ = trace.add_column("force_n");
+    col_reference_ = trace.add_column("force_desired_n");
+    col_contact_ = trace.add_column("contact");
+    // The wiped-area grid over the table around the wiping path.
+    const double half_x = 2.0 * c.demo_amplitude_m + kPadSideM;
+    grid_origin_ = table_centre_W.head<2>() - Eigen::Vector2d(half_x, kPadSideM);
+    grid_nx_ = static_cast<int>(std::ceil(2.0 * half_x / kCellM));
+    grid_ny_ = static_cast<int>(std::ceil(2.0 * kPadSideM / kCellM));
+    wiped_.assign(static_cast<std::size_t>(grid_nx_ * grid_ny_), 0);
+  }
+
+  Status after_tick(const ArmObservation& /*o*/, bool recording) override {
+    const bool touching = world_.scene().world().contact_between(pad_, table_).num_points > 0;
+    if (recording) {
+      trace_.set(col_x_, arm_.tcp_W().x());
+      trace_.set(col_z_, arm_.tcp_W().z());
+      trace_.set(col_desired_x_, arm_.desired_x());
+      trace_.set(col_desired_z_, arm_.desired_z());
+      trace_.set(col_force_, arm_.measured_n());
+      trace_.set(col_reference_, arm_.in_contact() ? arm_.desired_now_n() : 0.0);
+      trace_.set(col_contact_, touching ? 1.0 : 0.0);
+    }
+    if (!arm_.in_contact()) return Status::ok();
+    if (arm_.period_wrapped() && ticks_ > 0) close_period();
+    if (period_ < c_.periods) {
+      const double error = arm_.desired_now_n() - arm_.measured_n();
+      error_.add(error);
+      if (touching) ++touching_;
+      ++ticks_;
+    }
+    if (touching) mark_wiped(arm_.tcp_W());
+    return Status::ok();
+  }
+
+  // The last period may be cut short by the episode's end.
+  void finish() {
+    if (ticks_ > 0) close_period();
+  }
+  int periods_done() const { return period_; }
+  std::vector<MetricSet> cycles() { return cycles_.take(period_); }
+  double wiped_area_m2() const {
+    return static_cast<double>(std::count(wiped_.begin(), wiped_.end(), 1)) * kCellM * kCellM;
+  }
+
+ private:
+  void close_period() {
+    if (period_ < c_.periods) {
+      MetricSet& m = cycles_[period_];
+      m.set("force_rms_n", error_.rms());
+      m.set("force_max_abs_error_n", error_.max_abs);
+      m.set("contact_fraction", static_cast<double>(touching_) /
+                                    static_cast<double>(std::max<std::int64_t>(ticks_, 1)));
+      ++period_;
+    }
+    error_.clear();
+    touching_ = 0;
+    ticks_ = 0;
+  }
+
+  // The cells under the pad's footprint, centred on the TCP, count as wiped.
+  void mark_wiped(const Eigen::Vector3d& tcp_W) {
+    const Eigen::Vector2d lo = tcp_W.head<2>() - Eigen::Vector2d::Constant(0.5 * kPadSideM);
+    const int i0 = static_cast<int>(std::floor((lo.x() - grid_origin_.x()) / kCellM));
+    const int j0 = static_cast<int>(std::floor((lo.y() - grid_origin_.y()) / kCellM));
+    const int n = static_cast<int>(kPadSideM / kCellM);
+    for (int i = std::max(i0, 0); i < std::min(i0 + n, grid_nx_); ++i) {
+      for (int j = std::max(j0, 0); j < std::min(j0 + n, grid_ny_); ++j) {
+        wiped_[static_cast<std::size_t>(i * grid_ny_ + j)] = 1;
+      }
+    }
+  }
+
+  const TableWipeConfig& c_;
+  TraceRecorder& trace_;
+  BulletArmsWorld& world_;
+  const WipeController& arm_;
+  BodyRef pad_;
+  BodyHandle table_;
+  WindowMetrics cycles_;
+  int col_x_, col_z_, col_desired_x_, col_desired_z_, col_force_, col_reference_, col_contact_;
+  WindowStats error_;
+  std::int64_t touching_ = 0;
+  std::int64_t ticks_ = 0;
+  int period_ = 0;
+  Eigen::Vector2d grid_origin_ = Eigen::Vector2d::Zero();
+  int grid_nx_ = 0;
+  int grid_ny_ = 0;
+  std::vector<char> wiped_;
+};
+
+class TableWipeTask final : public BoundTask<TableWipeConfig> {
+ public:
+  TableWipeTask()
+      : BoundTask("table-wipe",
+                  "A KUKA LWR in Bullet wipes a table with a learned periodic DMP under force "
+                  "adaptation from its wrist sensor: velocity-resolved, Direct and Diff (P1)",
+                  choice_names(kMethods), make_binding()) {}
+
+  TaskResult run_config(const TableWipeConfig& c, std::string_view controller,
+                        TaskContext& context) const override {
+    EpisodeClock clock = c.world.clock();
+    const double dt_s = clock.control_dt_s();
+    const double period_s = 1.0 / c.demo_frequency_hz;
+    if (period_s < 8.0 * dt_s) {
+      throw InputError("demo.frequency_hz = " + format_double(c.demo_frequency_hz) +
+                       " leaves fewer than 8 control ticks per period at " +
+                       format_double(c.world.control_rate_hz) + " Hz");
+    }
+    const ForceAdaptationMethod method = choice_value(kMethods, controller);
+
+    // The arm's start: the pad face down (its normal within 2.4 degrees of -z) 0.62 m from the
+    // base, above the table.
+    Eigen::VectorXd q0(7);
+    q0 << 0.0, 0.7, 0.0, -1.3, 0.0, 1.1, 0.0;
+    Eigen::Isometry3d X_WT0;
+    {
+      BulletArmsWorld probe(
+          build_scene(scene_spec(c, Eigen::Vector3d::Zero(), false), *context.assets), arm_specs());
+      probe.set_robot_configuration(0, q0);
+      X_WT0 = probe.tcp_pose(0);
+    }
+    // The table's centre under the TCP's start (its top there `table.below_m` down).
+    const Eigen::Vector3d table_centre =
+        X_WT0.translation() + Eigen::Vector3d(c.table_x_m, 0.0, -c.table_below_m);
+
+    // Learn the wiping path: the demonstration's base frequency, one period cut out of it, a
+    // periodic DMP fitted to it. The demonstration is made `demo.height_m` above the table's
+    // centre height (the robot does not use that height: it finds the table by touch).
+    const Eigen::Vector3d demo_start(X_WT0.translation().x(), 0.0,
+                                     table_centre.z() + c.demo_height_m);
+    const Eigen::MatrixXd demo =
+        demonstration(c, demo_start, dt_s, context.streams[RngStream::kInit]);
+    const FrequencyEstimate estimate = extract_frequency(demo.col(0), dt_s, c.freq_method);
+    PeriodicDmpParams dmp_params;
+    dmp_params.kernels = c.kernels;
+    const Eigen::Index rows = estimate.period_end - estimate.period_begin;
+    PeriodicDmpFit fit = fit_periodic_dmp(dmp_params, demo.middleRows(estimate.period_begin, rows),
+                                          dt_s, estimate.frequency_rad_per_s);
+    // The approach starts above the demonstration's first point.
+    Eigen::Isometry3d X_WStart = X_WT0;
+    X_WStart.translation().x() = fit.initial_state.y[0];
+    WipeController arm(c, method, std::move(fit), X_WStart, dt_s);
+
+    BulletArmsWorld world(build_scene(scene_spec(c, table_centre, true), *context.assets),
+                          arm_specs());
+    world.set_robot_configuration(0, q0);
+    WipeHooks hooks(c, context.trace, world, arm, table_centre);
+    ArmController* const arms[] = {&arm};
+    clock.ticks = clock.ticks_in(c.approach_max_s + c.periods * period_s + 2.0 * dt_s);
+
+    TaskResult result;
+    result.plant = Plant::kBullet;
+    const EpisodeStats stats =
+        run_episode(clock, world, arms, PeerChannelParams{}, PeerTopology::none(1), hooks, context);
+    hooks.finish();
+    result.take(stats);
+    result.cycles = hooks.cycles();
+    result.metrics_from_last_cycle();
+    result.metrics.set("frequency_hz", estimate.frequency_hz);
+    result.metrics.set("frequency_error",
+                       std::abs(estimate.frequency_hz - c.demo_frequency_hz) / c.demo_frequency_hz);
+    result.metrics.set("contact_time_s", arm.contact_time_s());
+    result.metrics.set("periods_wiped", static_cast<double>(hooks.periods_done()));
+    result.metrics.set("wiped_area_m2", hooks.wiped_area_m2());
+    if (result.status.is_ok() && arm.out_of_reach()) {
+      result.status = Status::failed(
+          "table_out_of_reach: the TCP stopped following the approach "
+          "at z = " +
+          format_double(arm.lowest_z_m()) + " m in W without touching the table");
+    } else if (result.status.is_ok() && !arm.in_contact()) {
+      result.status = Status::failed(
+          "contact_not_found within approach.max_s = " + format_double(c.approach_max_s) + " s");
+    }
+    if (result.status.is_ok()) {
+      result.status = goal_at_least(result.metrics, "contact_fraction", c.goal_contact,
+                                    "goal.contact_fraction");
+    }
+    if (result.status.is_ok()) {
+      result.status =
+          check_goals(result.metrics, {{"force_rms_n", c.goal_force_rms_n, "goal.force_rms_n"}});
+    }
+    return result;
+  }
+
+ private:
+  static std::vector<ArmSpec> arm_specs() { return {{"lwr", "arm", "wrist"}}; }
+
+  static SceneSpec scene_spec(const TableWipeConfig& c, const Eigen::Vector3d& table_centre,
+                              bool with_table) {
+    SceneSpec spec;
+    spec.world.step_s = c.world.physics_dt_s;
+    spec.world.solver_iterations = c.world.solver_iterations;
+    spec.robots.push_back({"lwr", "robots/lwr/lwr.urdf", Eigen::Isometry3d::Identity(), true, {}});
+    spec.sensors.push_back({"wrist", "lwr", "lwr_pad"});
+    if (with_table) {
+      BodySpec table;
+      table.name = "table";
+      const double thickness_m = 0.04;
+      table.size_m = Eigen::Vector3d(4.0 * c.demo_amplitude_m + 0.3, 0.4, thickness_m);
+      table.mass_kg = 0.0;
+      const double slope_rad =
+          c.surface == SurfaceShape::kTilted ? c.slope_deg * std::numbers::pi / 180.0 : 0.0;
+      // Rising towards +x: a rotation about -y. The top face passes through table_centre.
+      const Eigen::Matrix3d R(Eigen::AngleAxisd(-slope_rad, Eigen::Vector3d::UnitY()));
+      table.X_WB.linear() = R;
+      table.X_WB.translation() = table_centre - R * Eigen::Vector3d(0.0, 0.0, 0.5 * thickness_m);
+      table.material.friction = c.friction;
+      table.material.contact_stiffness_n_per_m = c.sponge_stiffness;
+      table.material.contact_damping_n_s_per_m = c.sponge_damping;
+      spec.bodies.push_back(table);
+    }
+    return spec;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Task> make_table_wipe_task() { return std::make_unique<TableWipeTask>(); }
+
+}  // namespace tandem

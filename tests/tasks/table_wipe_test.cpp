@@ -1,0 +1,123 @@
+// The `table-wipe` task: a KUKA LWR in Bullet learns a wiping path from a generated periodic
+// demonstration (frequency extracted by the adaptive oscillators, one period fitted as a periodic
+// DMP), finds the table by touch and wipes it under one of P1's force adaptation laws, reading
+// the force from its wrist sensor.
+#include <gtest/gtest.h>
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "tandem/engine/trace_recorder.hpp"
+#include "tandem/tasks/runner.hpp"
+#include "tandem/tasks/scenario.hpp"
+#include "tandem/tasks/task_registry.hpp"
+
+namespace tandem {
+namespace {
+
+RunOutcome run_wipe(const std::string& controller,
+                    const std::map<std::string, std::string>& set = {}, std::uint64_t seed = 1) {
+  const TaskRegistry registry = make_builtin_registry();
+  const Task& task = registry.get("table-wipe");
+  std::vector<ParamOverride> overrides;
+  for (const auto& [name, value] : set) overrides.push_back(parse_set_argument(name + "=" + value));
+  return run_task(task, controller, resolve_params(task.describe(), overrides), seed);
+}
+
+std::string describe(const RunOutcome& o) {
+  std::string s = o.result.status.to_string() + ", per period (force rms, contact):";
+  for (const MetricSet& m : o.result.cycles) {
+    s += " (" + std::to_string(m.get("force_rms_n")) + ", " +
+         std::to_string(m.get("contact_fraction")) + ")";
+  }
+  return s;
+}
+
+// The base frequency of the noisy demonstration with two harmonics is found within 1 % by both
+// oscillator methods at 0.4 and 0.5 Hz (8 demonstrated periods). At the default 0.25 Hz it is
+// not yet: measured 2.0 % (pool) and 1.5 % (Fourier), and 2.6 % and 3.7 % at 0.2 Hz; longer
+// demonstrations do not bring it down steadily (Fourier: 3.2 % at 12 periods, 0.7 % at 16,
+// 1.5 % at 20). Not tested there.
+TEST(TableWipe, ExtractsTheDemonstrationsFrequencyWithinOnePercent) {
+  for (const char* frequency : {"0.4", "0.5"}) {
+    for (const char* method : {"afo-pool", "afo-fourier"}) {
+      const RunOutcome o = run_wipe(
+          "direct", {{"demo.frequency_hz", frequency}, {"freq.method", method}, {"periods", "1"}});
+      SCOPED_TRACE(std::string(frequency) + " Hz, " + method);
+      EXPECT_LT(o.result.metrics.get("frequency_error"), 0.01)
+          << o.result.metrics.get("frequency_hz");
+    }
+  }
+}
+
+// After two periods every method keeps the pad on the table at least 95 % of the time, on the
+// flat table and on tables tilted by 10 and 15 degrees; the robot is never told where the table
+// is (it finds it by touch).
+TEST(TableWipe, EveryMethodKeepsContactAfterTwoPeriods) {
+  for (const char* method : {"velocity-resolved", "direct", "diff"}) {
+    for (const auto& set : std::vector<std::map<std::string, std::string>>{
+             {},
+             {{"surface.shape", "tilted"}},
+             {{"surface.shape", "tilted"}, {"surface.slope_deg", "15"}}}) {
+      std::map<std::string, std::string> s = set;
+      const RunOutcome o = run_wipe(method, s);
+      SCOPED_TRACE(std::string(method) + (set.empty() ? " flat" : " tilted"));
+      ASSERT_EQ(o.result.cycles.size(), 6U) << describe(o);
+      for (std::size_t p = 2; p < o.result.cycles.size(); ++p) {
+        EXPECT_GE(o.result.cycles[p].get("contact_fraction"), 0.95) << describe(o);
+      }
+      EXPECT_TRUE(o.result.status.is_ok()) << describe(o);
+    }
+  }
+}
+
+// P1 Fig 4 on the tilted table: Diff, which learns the path's displacement, ends with the lowest
+// force error and velocity-resolved adaptation, which integrates the error as it comes, with the
+// highest (measured at 10 degrees: 0.15, 0.29 and 1.00 N; at 15: 0.13, 0.21 and 1.50 N).
+TEST(TableWipe, OnTheTiltedTableDiffIsBestAndVelocityResolvedWorst) {
+  for (const char* slope : {"10", "15"}) {
+    const std::map<std::string, std::string> set{{"surface.shape", "tilted"},
+                                                 {"surface.slope_deg", slope}};
+    const double vr = run_wipe("velocity-resolved", set).result.metrics.get("force_rms_n");
+    const double direct = run_wipe("direct", set).result.metrics.get("force_rms_n");
+    const double diff = run_wipe("diff", set).result.metrics.get("force_rms_n");
+    SCOPED_TRACE(std::string(slope) + " degrees");
+    EXPECT_LT(diff, direct);
+    EXPECT_LT(direct, vr);
+  }
+}
+
+// The table's height is found, not given: tables 5 and 12 cm under the start are both found
+// (later for the lower one) and wiped in contact.
+TEST(TableWipe, FindsTablesAtOtherHeights) {
+  const RunOutcome high = run_wipe("diff", {{"table.below_m", "0.05"}});
+  const RunOutcome low = run_wipe("diff", {{"table.below_m", "0.12"}});
+  EXPECT_LT(high.result.metrics.get("contact_time_s"), low.result.metrics.get("contact_time_s"));
+  for (const RunOutcome* o : {&high, &low}) {
+    EXPECT_GE(o->result.metrics.get("contact_fraction"), 0.95) << describe(*o);
+    EXPECT_GT(o->result.metrics.get("wiped_area_m2"), 0.005);
+  }
+}
+
+// A table below the arm's reach (here under the floor) is never wiped: the run fails, naming the
+// pad's contact, and never reports ok.
+TEST(TableWipe, ATableOutOfReachFails) {
+  const RunOutcome o = run_wipe("direct", {{"table.below_m", "0.5"}});
+  EXPECT_FALSE(o.result.status.is_ok());
+  EXPECT_NE(o.result.status.to_string().find("contact"), std::string::npos) << describe(o);
+}
+
+// The same seed gives the same trace, byte for byte (the demonstration's noise included); another
+// seed another demonstration.
+TEST(TableWipe, SameSeedSameTrace) {
+  const std::map<std::string, std::string> short_run{{"periods", "1"}};
+  const RunOutcome a = run_wipe("diff", short_run, 7);
+  const RunOutcome b = run_wipe("diff", short_run, 7);
+  const RunOutcome c = run_wipe("diff", short_run, 8);
+  EXPECT_EQ(a.trace.to_csv(), b.trace.to_csv());
+  EXPECT_NE(a.trace.to_csv(), c.trace.to_csv());
+}
+
+}  // namespace
+}  // namespace tandem
