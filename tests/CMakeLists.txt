@@ -122,6 +122,8 @@ if(TARGET tandem)
   tandem_add_report_test(box_carry box-carry box --controller fb --set epochs=1
                          --set record.contacts=true)
   tandem_add_report_test(carpet_carry carpet-carry bar_a --controller fb --set epochs=1)
+  tandem_add_report_test(table_wipe table-wipe lwr/lwr_pad --controller diff --set periods=1
+                         --set record.contacts=true)
   tandem_add_report_test(moving_contact moving-contact none --controller fb+ff
                          --set duration_s=4 --set goal.force_rms_n=4)
   add_test(NAME report.compare_moving_contact
