@@ -12,7 +12,6 @@ namespace tandem {
 
 namespace {
 
-
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
 double wrap_phase(double phi) {
@@ -71,6 +70,11 @@ void AdaptiveFourierOscillator::reset() {
   error_ = 0.0;
   alpha_.setZero();
   beta_.setZero();
+}
+
+void AdaptiveFourierOscillator::mirror_phase() {
+  phi_ = wrap_phase(-phi_);
+  beta_ = -beta_;
 }
 
 double AdaptiveFourierOscillator::frequency_hz() const { return omega_ / kTwoPi; }
@@ -141,6 +145,10 @@ void AfoPool::reset() {
   alphas_.setZero();
   offset_ = 0.0;
   error_ = 0.0;
+}
+
+void AfoPool::mirror_phase() {
+  for (Eigen::Index i = 0; i < phis_.size(); ++i) phis_[i] = wrap_phase(-phis_[i]);
 }
 
 double AfoPool::frequency_hz() const { return frequency_rad_per_s() / kTwoPi; }

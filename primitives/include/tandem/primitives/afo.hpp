@@ -56,6 +56,11 @@ class AdaptiveFourierOscillator {
   const Eigen::VectorXd& sine_coefficients() const { return beta_; }
   const AdaptiveFourierOscillatorParams& params() const { return params_; }
 
+  /// Mirrors the state in time, phi -> -phi and beta_c -> -beta_c (omega and alpha_c kept), so
+  /// that the series that reconstructed y(t) reconstructs y(-t): after a record played backwards,
+  /// the oscillator goes on forwards from its first sample without a phase jump.
+  void mirror_phase();
+
   /// Back to the initial frequency and phase with zero coefficients.
   void reset();
 
@@ -124,6 +129,11 @@ class AfoPool {
   double offset() const { return offset_; }
   int size() const { return static_cast<int>(omegas_.size()); }
   const AfoPoolParams& params() const { return params_; }
+
+  /// Mirrors the phases in time, phi_i -> -phi_i (frequencies and amplitudes kept): the cosines
+  /// that reconstructed y(t) reconstruct y(-t), so after a record played backwards the pool goes
+  /// on forwards from its first sample without a phase jump.
+  void mirror_phase();
 
   /// Back to the initial frequencies, zero phases, amplitudes and offset.
   void reset();

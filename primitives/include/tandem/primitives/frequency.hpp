@@ -22,11 +22,11 @@ struct FrequencyExtractionParams {
   /// Guesses of the base frequency [Hz], each > 0, tried in turn. For a guess g the Fourier
   /// oscillator starts at g; the pool starts at (k + 1/2) g, k = 0..5, with its coupling and
   /// learning rate multiplied by g / (1 Hz). The other fields of `fourier` and `pool` are kept.
-  /// Among the runs whose RMS error e over the last quarter of the samples is within 10 % of the
-  /// smallest, the one with the highest base frequency wins (a run locked onto a subharmonic
-  /// reconstructs the signal as well; one locked onto a harmonic does not). Empty: one run with
-  /// `fourier` and `pool` as given. The default grid, 0.25 to 4 Hz in steps of sqrt(2), leaves
-  /// every base frequency in that range within 19 % of a guess.
+  /// Among the runs whose RMS error e over the recorded pass is within 10 % of the smallest, the
+  /// one with the highest base frequency wins (a run locked onto a subharmonic reconstructs the
+  /// signal as well; one locked onto a harmonic does not). Empty: one run with `fourier` and
+  /// `pool` as given. The default grid, 0.25 to 4 Hz in steps of sqrt(2), leaves every base
+  /// frequency in that range within 19 % of a guess.
   std::vector<double> guesses_hz = {0.25, 0.3536, 0.5, 0.7071, 1.0, 1.4142, 2.0, 2.8284, 4.0};
 
   /// Throws InputError naming the offending field.
@@ -35,7 +35,9 @@ struct FrequencyExtractionParams {
 
 /// Result of extract_frequency().
 struct FrequencyEstimate {
-  /// Base frequency [Hz], the mean oscillator frequency over the cut-out period.
+  /// Base frequency [Hz] of the whole record: the median over the oscillator's cycles of its mean
+  /// frequency in each cycle (robust to the few cycles a phase jump, such as a turn in a walk,
+  /// disturbs; a non-stationary record gives its typical frequency, not the one at its end).
   double frequency_hz = 0.0;
   /// Base frequency [rad/s].
   double frequency_rad_per_s = 0.0;
@@ -46,7 +48,8 @@ struct FrequencyEstimate {
   /// long, omega the mean frequency between the last two wraps (clipped at sample 0).
   Eigen::Index period_begin = 0;
   Eigen::Index period_end = 0;
-  /// (max - min) / mean of the oscillator frequency over that period: small once converged.
+  /// (max - min) / mean of the oscillator frequency over that period: small once converged and on
+  /// a stationary signal.
   double frequency_spread = 0.0;
 };
 
@@ -54,10 +57,17 @@ struct FrequencyEstimate {
 ///
 /// The samples (uniform step @p dt_s [s]) are centred and scaled to unit RMS, so the oscillator
 /// gains do not depend on the signal's units, then fed sample by sample to the oscillator chosen
-/// by @p method, once per guess (see FrequencyExtractionParams::guesses_hz). Throws InputError if
-/// dt_s is not finite and > 0, if there are fewer than 3 samples, if a sample is not finite (naming
-/// its index), if the samples are constant, or if the oscillator phase did not wrap twice in any
-/// run (the demonstration is shorter than about two periods).
+/// by @p method, once per guess (see FrequencyExtractionParams::guesses_hz): backwards over the
+/// record to settle, then, its state mirrored in time, forwards, and the forward pass is measured.
+/// If the record repeats only after 2 or 3 periods of the frequency found (its autocorrelation is
+/// higher there by more than 0.05: the oscillators locked onto a harmonic whose line is the
+/// strongest), the oscillators start again at the base frequency the autocorrelation gives.
+///
+/// Throws InputError if dt_s is not finite and > 0, if there are fewer than 3 samples, if a sample
+/// is not finite (naming its index), if the samples are constant, if the oscillator phase did not
+/// wrap twice in any run, if the record holds fewer than 10 periods of the frequency found (the
+/// message gives the periods and the duration needed), or if the oscillators still lock onto a
+/// harmonic when started at the base frequency (the message names both frequencies).
 FrequencyEstimate extract_frequency(const Eigen::Ref<const Eigen::VectorXd>& samples, double dt_s,
                                     FrequencyMethod method,
                                     const FrequencyExtractionParams& params);
