@@ -158,6 +158,44 @@ TEST(AdaptiveFourierOscillator, ZeroErrorKeepsFrequencyAndAdvancesPhase) {
   EXPECT_EQ(afo.phase_rad(), 1.0);
 }
 
+// Mirroring in time: the series that reconstructed y at phase phi reconstructs it at -phi, so a
+// record played backwards goes on forwards without a phase jump. Exact up to rounding (1e-12 on
+// values of order 1).
+TEST(AdaptiveFourierOscillator, MirrorPhaseReflectsTheSeries) {
+  AdaptiveFourierOscillator afo;
+  for (int k = 0; k < 1500; ++k) {
+    const double t = k * 1e-3;
+    afo.step(std::sin(2.0 * std::numbers::pi * t) + 0.4 * std::cos(4.0 * std::numbers::pi * t),
+             1e-3);
+  }
+  const double phase = afo.phase_rad();
+  const double omega = afo.frequency_rad_per_s();
+  const double value = afo.reconstruction();
+  const double ahead = afo.evaluate(phase + 0.7);
+  afo.mirror_phase();
+  EXPECT_NEAR(afo.phase_rad(), std::fmod(2.0 * std::numbers::pi - phase, 2.0 * std::numbers::pi),
+              1e-12);
+  EXPECT_EQ(afo.frequency_rad_per_s(), omega);
+  EXPECT_NEAR(afo.reconstruction(), value, 1e-12);
+  EXPECT_NEAR(afo.evaluate(afo.phase_rad() - 0.7), ahead, 1e-12);
+}
+
+// The pool's cosines are even in the phase: mirroring keeps its reconstruction and frequencies.
+TEST(AfoPool, MirrorPhaseKeepsTheReconstruction) {
+  AfoPool pool;
+  for (int k = 0; k < 1500; ++k) pool.step(std::sin(2.0 * std::numbers::pi * k * 1e-3), 1e-3);
+  const Eigen::VectorXd phases = pool.phases_rad();
+  const Eigen::VectorXd omegas = pool.frequencies_rad_per_s();
+  const double value = pool.reconstruction();
+  pool.mirror_phase();
+  for (Eigen::Index i = 0; i < pool.size(); ++i) {
+    EXPECT_NEAR(std::cos(pool.phases_rad()[i]), std::cos(phases[i]), 1e-12);
+    EXPECT_NEAR(std::sin(pool.phases_rad()[i]), -std::sin(phases[i]), 1e-12);
+  }
+  EXPECT_EQ(pool.frequencies_rad_per_s(), omegas);
+  EXPECT_NEAR(pool.reconstruction(), value, 1e-12);
+}
+
 using test::message_of;
 
 TEST(AdaptiveFourierOscillator, BadInputNamesTheProblem) {

@@ -132,8 +132,8 @@ TEST(Extraction, BadInputNamesTheProblem) {
   EXPECT_NE(short_message.find("extract_frequency (afo-pool): the oscillator phase wrapped"),
             std::string::npos)
       << short_message;
-  EXPECT_NE(short_message.find("over 250 samples (0.5 s); expected a demonstration of several "
-                               "periods"),
+  EXPECT_NE(short_message.find("over 250 samples (0.5 s); expected a demonstration of at least "
+                               "10 periods"),
             std::string::npos)
       << short_message;
   FrequencyExtractionParams params;
@@ -144,6 +144,79 @@ TEST(Extraction, BadInputNamesTheProblem) {
   params.fourier.harmonics = 0;
   EXPECT_EQ(message_of([&] { extract_frequency(y, kDt, fourier, params); }),
             "AdaptiveFourierOscillatorParams: 'harmonics' must be >= 1, got 0");
+}
+
+// A record of fewer than 10 periods is refused for both methods, with the periods it holds and
+// the duration it needs, not answered with a frequency the oscillators had no time to settle on.
+TEST(Extraction, RefusesRecordsTooShortToSettle) {
+  // 6.5 periods of 0.8 Hz: 8.125 s. The frequency the message quotes is the unsettled one, so only
+  // its wording and the record's duration are checked exactly.
+  const Eigen::VectorXd y = demonstration(0.8, 6.5, 5);
+  for (const FrequencyMethod method : {FrequencyMethod::kAfoPool, FrequencyMethod::kAfoFourier}) {
+    const std::string message = message_of([&] { extract_frequency(y, kDt, method); });
+    const std::string name = method == FrequencyMethod::kAfoPool ? "afo-pool" : "afo-fourier";
+    EXPECT_NE(message.find("extract_frequency (" + name + "): the record holds "),
+              std::string::npos)
+        << message;
+    EXPECT_NE(message.find(" Hz found (8.12 s); expected at least 10 periods ("), std::string::npos)
+        << message;
+    EXPECT_NE(message.find(" s) for the oscillators to settle"), std::string::npos) << message;
+  }
+  // 12 periods are accepted (measured within 0.01 %; 0.5 % as in the tests above).
+  const Eigen::VectorXd enough = demonstration(0.8, 12.0, 5);
+  for (const FrequencyMethod method : {FrequencyMethod::kAfoPool, FrequencyMethod::kAfoFourier}) {
+    EXPECT_NEAR(extract_frequency(enough, kDt, method).frequency_hz / 0.8, 1.0, 0.005);
+  }
+}
+
+// A base line at 0.3 of the amplitude of the 2nd harmonic, the strongest line (8 % of the power
+// in the base line, 5 % noise): the answer is the base frequency or a refusal naming the
+// harmonic, never the harmonic. Measured: the pool finds the base at every frequency; the Fourier
+// oscillator finds it at 0.8 Hz and, started again at the base by the autocorrelation check,
+// still locks onto the harmonic at 0.6 Hz, which is refused. 0.5 % as in the tests above.
+TEST(Extraction, HarmonicStrongestLineGivesBaseOrRefuses) {
+  constexpr double kBase = 0.3;
+  int refused = 0;
+  for (const double f0_hz : {0.6, 0.8}) {
+    std::mt19937_64 rng(21);
+    std::normal_distribution<double> noise(0.0, 5.0);
+    const int n = static_cast<int>(25.0 / f0_hz / kDt);
+    Eigen::VectorXd y(n);
+    for (int k = 0; k < n; ++k) {
+      const double phase = kTwoPi * f0_hz * k * kDt;
+      y[k] = 100.0 * (kBase * std::sin(phase) + std::sin(2.0 * phase + 0.3)) + noise(rng);
+    }
+    for (const FrequencyMethod method : {FrequencyMethod::kAfoPool, FrequencyMethod::kAfoFourier}) {
+      try {
+        const FrequencyEstimate estimate = extract_frequency(y, kDt, method);
+        EXPECT_NEAR(estimate.frequency_hz / f0_hz, 1.0, 0.005)
+            << "f0 " << f0_hz << " method " << static_cast<int>(method);
+      } catch (const InputError& e) {
+        ++refused;
+        const std::string message = e.what();
+        EXPECT_NE(message.find("but the record repeats only after 2 of its periods"),
+                  std::string::npos)
+            << message;
+        EXPECT_NE(message.find("it is a harmonic of "), std::string::npos) << message;
+      }
+    }
+  }
+  // The pool holds the base line at both frequencies: at most the two Fourier runs refuse.
+  EXPECT_LE(refused, 2);
+}
+
+// A record that ends half a period out of step with its start (the worst seam, were the record
+// looped to let the oscillators settle) is measured as well as any: the settling pass runs
+// backwards and the measured pass starts from its mirrored state, without a phase jump. 1 %, the
+// bound 10 periods are required for; measured 0.77 % (pool, 10.5 periods), 0.16 % (12.5).
+TEST(Extraction, HalfPeriodEndNeedsNoSettling) {
+  for (const double periods : {10.5, 12.5}) {
+    const Eigen::VectorXd y = demonstration(1.3, periods, 9);
+    for (const FrequencyMethod method : {FrequencyMethod::kAfoPool, FrequencyMethod::kAfoFourier}) {
+      EXPECT_NEAR(extract_frequency(y, kDt, method).frequency_hz / 1.3, 1.0, 0.01)
+          << periods << " periods, method " << static_cast<int>(method);
+    }
+  }
 }
 
 }  // namespace
