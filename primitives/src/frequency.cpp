@@ -43,6 +43,7 @@ struct Run {
   double residual_rms = 0.0;     // RMS of e over the second pass
   double base_rad_per_s = 0.0;   // median over the whole cycles of their mean frequency
   std::size_t whole_cycles = 0;  // cycles between two wraps in the second pass
+  double spread = 0.0;  // interquartile range of the cycles' mean frequencies / their median
 };
 
 // The phase and frequency of oscillator i of a pool, or of the single oscillator.
@@ -57,14 +58,14 @@ double omega_of(const AdaptiveFourierOscillator& afo, Eigen::Index) {
 Eigen::Index count(const AdaptiveFourierOscillator&) { return 1; }
 Eigen::Index base(const AdaptiveFourierOscillator&) { return 0; }
 
-double median(std::vector<double> values) {
-  assert(!values.empty());
-  const std::size_t mid = values.size() / 2;
-  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(mid), values.end());
-  const double upper = values[mid];
-  if (values.size() % 2 == 1) return upper;
-  return 0.5 * (upper + *std::max_element(values.begin(),
-                                          values.begin() + static_cast<std::ptrdiff_t>(mid)));
+// The @p q quantile (0 <= q <= 1) of sorted @p values, linearly interpolated.
+double quantile(const std::vector<double>& sorted, double q) {
+  assert(!sorted.empty());
+  const double position = q * static_cast<double>(sorted.size() - 1);
+  const auto below = static_cast<std::size_t>(std::floor(position));
+  const std::size_t above = std::min(below + 1, sorted.size() - 1);
+  const double fraction = position - static_cast<double>(below);
+  return (1.0 - fraction) * sorted[below] + fraction * sorted[above];
 }
 
 // Feeds the record to the oscillator twice: backwards, to let it settle from its initial
@@ -92,7 +93,7 @@ Run run(Oscillator& oscillator, const Eigen::VectorXd& normalized, double dt_s) 
     sum_sq += oscillator.error() * oscillator.error();
   }
   const Eigen::Index b = base(oscillator);
-  Run result{phases.row(b).transpose(), omegas.row(b).transpose(), {}, 0.0, 0.0, 0};
+  Run result{phases.row(b).transpose(), omegas.row(b).transpose(), {}, 0.0, 0.0, 0, 0.0};
   // A wrap is a drop of the phase by more than pi between two samples.
   for (Eigen::Index k = 1; k < n; ++k) {
     if (result.phases[k] < result.phases[k - 1] - std::numbers::pi) result.wraps.push_back(k);
@@ -108,7 +109,12 @@ Run run(Oscillator& oscillator, const Eigen::VectorXd& normalized, double dt_s) 
     cycle_means.push_back(result.omegas.segment(begin, result.wraps[i] - begin).mean());
   }
   result.whole_cycles = cycle_means.size();
-  result.base_rad_per_s = cycle_means.empty() ? 0.0 : median(std::move(cycle_means));
+  if (!cycle_means.empty()) {
+    std::sort(cycle_means.begin(), cycle_means.end());
+    result.base_rad_per_s = quantile(cycle_means, 0.5);
+    result.spread = (quantile(cycle_means, 0.75) - quantile(cycle_means, 0.25)) /
+                    std::abs(result.base_rad_per_s);
+  }
   return result;
 }
 
@@ -142,8 +148,26 @@ std::string rounded(double value, int digits) {
   return format_double(std::round(value * scale) / scale);
 }
 
-bool usable(const Run& r) {
+// A run counts if its base oscillator cycled at a positive frequency and had settled: the mean
+// frequencies of its cycles scatter by a few percent once locked (interquartile range 3 to 5 % of
+// the median on the gait recordings, under 1 % on generated signals), while an oscillator still
+// drifting from its initial frequency spans a range (68 % measured, with a median that is no
+// frequency of the record).
+constexpr double kMaxCycleSpread = 0.15;
+
+// A run counts only if it also models the record: the RMS of its error over the measured pass,
+// in units of the record's RMS, at most this (three quarters of the variance explained). Locked
+// runs leave 0.15 to 0.36 on the gait recordings and under 0.1 on generated signals with 5 %
+// noise; runs that never locked (a record too short for the gains, the oscillators still
+// sweeping) leave 0.88 to 1.
+constexpr double kMaxResidual = 0.5;
+
+bool cycled(const Run& r) {
   return r.wraps.size() >= 2 && r.base_rad_per_s > 0.0 && std::isfinite(r.base_rad_per_s);
+}
+
+bool usable(const Run& r) {
+  return cycled(r) && r.spread <= kMaxCycleSpread && r.residual_rms <= kMaxResidual;
 }
 
 // Among the runs that model the signal about as well as the best one, the highest base
@@ -198,10 +222,11 @@ std::pair<double, Eigen::Index> autocorrelation_peak(const Eigen::VectorXd& x, d
 // exceeds the one near one period by more than kHarmonicMargin, returns k (2 or 3) and the lag of
 // that peak; else 1. For y = a sin(w t) + b sin(2 w t) the autocorrelations at the harmonic's
 // period and at the base period are (b^2 - a^2) / (a^2 + b^2) and 1: the margin flags a harmonic
-// lock while the base line carries more than 2.5 % of the power, and stays clear of the
-// estimate's scatter on noisy records (on the gait recordings the peak near two periods is below
-// the one near one). Lags past half the record are not tried (too few products).
-constexpr double kHarmonicMargin = 0.05;
+// lock while the base line carries more than 1.5 % of the power (a = 0.15 b is caught, a = 0.1 b
+// is not). At the base period of the gait recordings the peaks near two and three periods are
+// 0.02 to 0.13 lower than the one near one period (non-stationary walking), never higher. Lags
+// past half the record are not tried (too few products).
+constexpr double kHarmonicMargin = 0.03;
 
 struct HarmonicCheck {
   int order = 1;
@@ -282,10 +307,26 @@ FrequencyEstimate extract_frequency(const Eigen::Ref<const Eigen::VectorXd>& sam
   const auto check_length = [&](const Run* r, const std::vector<Run>& all) {
     if (r == nullptr) {
       std::size_t most_wraps = 0;
-      for (const Run& each : all) most_wraps = std::max(most_wraps, each.wraps.size());
-      throw InputError(where + ": the oscillator phase wrapped " + std::to_string(most_wraps) +
-                       " time(s) over " + std::to_string(n) + " samples (" +
-                       rounded(duration_s, 2) + " s); expected a demonstration of at least " +
+      const Run* best = nullptr;
+      for (const Run& each : all) {
+        most_wraps = std::max(most_wraps, each.wraps.size());
+        if (cycled(each) && (best == nullptr || each.residual_rms < best->residual_rms)) {
+          best = &each;
+        }
+      }
+      if (best == nullptr) {
+        throw InputError(where + ": the oscillator phase wrapped " + std::to_string(most_wraps) +
+                         " time(s) over " + std::to_string(n) + " samples (" +
+                         rounded(duration_s, 2) + " s); expected a demonstration of at least " +
+                         std::to_string(kMinPeriods) + " periods");
+      }
+      throw InputError(where + ": the oscillators did not lock onto the record of " +
+                       rounded(duration_s, 2) + " s (the best run leaves " +
+                       rounded(best->residual_rms, 2) + " of its RMS unexplained, at most " +
+                       rounded(kMaxResidual, 2) + " expected, with cycle frequencies " +
+                       rounded(100.0 * best->spread, 0) + " % apart, at most " +
+                       rounded(100.0 * kMaxCycleSpread, 0) +
+                       " % expected); expected a periodic demonstration of at least " +
                        std::to_string(kMinPeriods) + " periods");
     }
     const double base_hz = r->base_rad_per_s / (2.0 * std::numbers::pi);

@@ -169,40 +169,45 @@ TEST(Extraction, RefusesRecordsTooShortToSettle) {
   }
 }
 
-// A base line at 0.3 of the amplitude of the 2nd harmonic, the strongest line (8 % of the power
-// in the base line, 5 % noise): the answer is the base frequency or a refusal naming the
-// harmonic, never the harmonic. Measured: the pool finds the base at every frequency; the Fourier
-// oscillator finds it at 0.8 Hz and, started again at the base by the autocorrelation check,
-// still locks onto the harmonic at 0.6 Hz, which is refused. 0.5 % as in the tests above.
+// The 2nd harmonic is the strongest line; the base line has 0.3 or 0.15 of its amplitude (8 % and
+// 2.2 % of the power; 5 % noise). The answer is the base frequency or a refusal naming the
+// harmonic, never the harmonic. Measured: the pool finds the base in all four cases (within
+// 0.17 %); the Fourier oscillator finds it with 0.3 at 0.8 Hz, and in the other three cases locks
+// onto the harmonic again when started at the base and is refused. 0.5 % as in the tests above.
 TEST(Extraction, HarmonicStrongestLineGivesBaseOrRefuses) {
-  constexpr double kBase = 0.3;
-  int refused = 0;
-  for (const double f0_hz : {0.6, 0.8}) {
-    std::mt19937_64 rng(21);
-    std::normal_distribution<double> noise(0.0, 5.0);
-    const int n = static_cast<int>(25.0 / f0_hz / kDt);
-    Eigen::VectorXd y(n);
-    for (int k = 0; k < n; ++k) {
-      const double phase = kTwoPi * f0_hz * k * kDt;
-      y[k] = 100.0 * (kBase * std::sin(phase) + std::sin(2.0 * phase + 0.3)) + noise(rng);
-    }
-    for (const FrequencyMethod method : {FrequencyMethod::kAfoPool, FrequencyMethod::kAfoFourier}) {
-      try {
-        const FrequencyEstimate estimate = extract_frequency(y, kDt, method);
-        EXPECT_NEAR(estimate.frequency_hz / f0_hz, 1.0, 0.005)
-            << "f0 " << f0_hz << " method " << static_cast<int>(method);
-      } catch (const InputError& e) {
-        ++refused;
-        const std::string message = e.what();
-        EXPECT_NE(message.find("but the record repeats only after 2 of its periods"),
-                  std::string::npos)
-            << message;
-        EXPECT_NE(message.find("it is a harmonic of "), std::string::npos) << message;
+  int answered = 0;
+  for (const double base_amplitude : {0.3, 0.15}) {
+    for (const double f0_hz : {0.6, 0.8}) {
+      std::mt19937_64 rng(21);
+      std::normal_distribution<double> noise(0.0, 5.0);
+      const int n = static_cast<int>(25.0 / f0_hz / kDt);
+      Eigen::VectorXd y(n);
+      for (int k = 0; k < n; ++k) {
+        const double phase = kTwoPi * f0_hz * k * kDt;
+        y[k] =
+            100.0 * (base_amplitude * std::sin(phase) + std::sin(2.0 * phase + 0.3)) + noise(rng);
+      }
+      for (const FrequencyMethod method :
+           {FrequencyMethod::kAfoPool, FrequencyMethod::kAfoFourier}) {
+        const std::string where = "base " + std::to_string(base_amplitude) + ", f0 " +
+                                  std::to_string(f0_hz) + ", method " +
+                                  std::to_string(static_cast<int>(method));
+        try {
+          const FrequencyEstimate estimate = extract_frequency(y, kDt, method);
+          EXPECT_NEAR(estimate.frequency_hz / f0_hz, 1.0, 0.005) << where;
+          ++answered;
+        } catch (const InputError& e) {
+          const std::string message = e.what();
+          EXPECT_NE(message.find("but the record repeats only after 2 of its periods"),
+                    std::string::npos)
+              << where << ": " << message;
+          EXPECT_NE(message.find("it is a harmonic of "), std::string::npos) << message;
+        }
       }
     }
   }
-  // The pool holds the base line at both frequencies: at most the two Fourier runs refuse.
-  EXPECT_LE(refused, 2);
+  // Not all refused: the pool holds the base line in every case.
+  EXPECT_GE(answered, 4);
 }
 
 // A record that ends half a period out of step with its start (the worst seam, were the record

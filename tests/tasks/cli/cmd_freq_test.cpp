@@ -31,7 +31,7 @@ struct Recording {
 // 0.9069, median stride 0.9092 Hz; its FFT maximum picks one of the two lobes the turns split
 // the line into). The band is the test's tolerance: the recordings are non-stationary (30 s
 // windows move between 0.79 and 0.83 Hz), so a tighter bound would be a claim about the walk.
-// Measured: GaCo01 0.8168 Hz (pool) and 0.8167 Hz (Fourier); GaCo02 0.9058 and 0.9078 Hz.
+// Measured: GaCo01 0.8158 Hz (pool) and 0.8167 Hz (Fourier); GaCo02 0.9057 and 0.9078 Hz.
 constexpr Recording kRecordings[] = {
     {"gaitpdb_GaCo01_01_left_vgrf.csv", 0.81, 0.01},
     {"gaitpdb_GaCo02_01_left_vgrf.csv", 0.91, 0.015},

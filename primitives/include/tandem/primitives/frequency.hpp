@@ -60,14 +60,16 @@ struct FrequencyEstimate {
 /// by @p method, once per guess (see FrequencyExtractionParams::guesses_hz): backwards over the
 /// record to settle, then, its state mirrored in time, forwards, and the forward pass is measured.
 /// If the record repeats only after 2 or 3 periods of the frequency found (its autocorrelation is
-/// higher there by more than 0.05: the oscillators locked onto a harmonic whose line is the
+/// higher there by more than 0.03: the oscillators locked onto a harmonic whose line is the
 /// strongest), the oscillators start again at the base frequency the autocorrelation gives.
 ///
 /// Throws InputError if dt_s is not finite and > 0, if there are fewer than 3 samples, if a sample
 /// is not finite (naming its index), if the samples are constant, if the oscillator phase did not
-/// wrap twice in any run, if the record holds fewer than 10 periods of the frequency found (the
-/// message gives the periods and the duration needed), or if the oscillators still lock onto a
-/// harmonic when started at the base frequency (the message names both frequencies).
+/// wrap twice in any run, if no run locked onto the record (a run counts if it leaves at most half
+/// of the record's RMS unexplained and the mean frequencies of its cycles are within 15 %,
+/// interquartile, of their median), if the record holds fewer than 10 periods of the frequency
+/// found (the message gives the periods and the duration needed), or if the oscillators still lock
+/// onto a harmonic when started at the base frequency (the message names both frequencies).
 FrequencyEstimate extract_frequency(const Eigen::Ref<const Eigen::VectorXd>& samples, double dt_s,
                                     FrequencyMethod method,
                                     const FrequencyExtractionParams& params);
