@@ -40,9 +40,8 @@ struct Run {
   Eigen::VectorXd phases;  // per sample, of the second pass
   Eigen::VectorXd omegas;  // per sample, of the second pass
   std::vector<Eigen::Index> wraps;
-  double residual_rms = 0.0;     // RMS of e over the second pass
-  double base_rad_per_s = 0.0;   // median over the whole cycles of their mean frequency
-  std::size_t whole_cycles = 0;  // cycles between two wraps in the second pass
+  double residual_rms = 0.0;    // RMS of e over the second pass
+  double base_rad_per_s = 0.0;  // median over the whole cycles of their mean frequency
   double spread = 0.0;  // interquartile range of the cycles' mean frequencies / their median
 };
 
@@ -93,7 +92,7 @@ Run run(Oscillator& oscillator, const Eigen::VectorXd& normalized, double dt_s) 
     sum_sq += oscillator.error() * oscillator.error();
   }
   const Eigen::Index b = base(oscillator);
-  Run result{phases.row(b).transpose(), omegas.row(b).transpose(), {}, 0.0, 0.0, 0, 0.0};
+  Run result{phases.row(b).transpose(), omegas.row(b).transpose(), {}, 0.0, 0.0, 0.0};
   // A wrap is a drop of the phase by more than pi between two samples.
   for (Eigen::Index k = 1; k < n; ++k) {
     if (result.phases[k] < result.phases[k - 1] - std::numbers::pi) result.wraps.push_back(k);
@@ -101,14 +100,13 @@ Run run(Oscillator& oscillator, const Eigen::VectorXd& normalized, double dt_s) 
   result.residual_rms = std::sqrt(sum_sq / static_cast<double>(n));
   // The base frequency of the record is the median over its cycles of the cycle's mean
   // frequency: the mean over a cycle removes the ripple the coupling term puts on omega within a
-  // cycle; the median leaves out the few cycles where a phase jump (a turn, the seam) pulls the
+  // cycle; the median leaves out the few cycles where a phase jump (a turn in a walk) pulls the
   // oscillator away, which a mean over the record would not.
   std::vector<double> cycle_means;
   for (std::size_t i = 1; i < result.wraps.size(); ++i) {
     const Eigen::Index begin = result.wraps[i - 1];
     cycle_means.push_back(result.omegas.segment(begin, result.wraps[i] - begin).mean());
   }
-  result.whole_cycles = cycle_means.size();
   if (!cycle_means.empty()) {
     std::sort(cycle_means.begin(), cycle_means.end());
     result.base_rad_per_s = quantile(cycle_means, 0.5);
