@@ -302,7 +302,7 @@ FrequencyEstimate extract_frequency(const Eigen::Ref<const Eigen::VectorXd>& sam
       params.guesses_hz.empty() ? std::vector<double>{0.0} : params.guesses_hz;
   std::vector<Run> runs = run_guesses(method, params, guesses, normalized, dt_s);
   const Run* chosen = choose(runs);
-  const auto check_length = [&](const Run* r, const std::vector<Run>& all) {
+  const auto require_settled = [&](const Run* r, const std::vector<Run>& all) {
     if (r == nullptr) {
       std::size_t most_wraps = 0;
       const Run* best = nullptr;
@@ -336,7 +336,7 @@ FrequencyEstimate extract_frequency(const Eigen::Ref<const Eigen::VectorXd>& sam
                        rounded(kMinPeriods / base_hz, 2) + " s) for the oscillators to settle");
     }
   };
-  check_length(chosen, runs);
+  require_settled(chosen, runs);
   // A lock onto a harmonic (its line the strongest, the base line too weak to pull an oscillator)
   // is caught by the autocorrelation, and the oscillators start again at the base frequency it
   // points to; if they still lock onto the harmonic, the record is refused.
@@ -346,7 +346,7 @@ FrequencyEstimate extract_frequency(const Eigen::Ref<const Eigen::VectorXd>& sam
     const double base_hz = 1.0 / (static_cast<double>(check.lag_order) * dt_s);
     runs = run_guesses(method, params, {base_hz}, normalized, dt_s);
     chosen = choose(runs);
-    check_length(chosen, runs);
+    require_settled(chosen, runs);
     if (check_harmonic(normalized, chosen->base_rad_per_s, dt_s).order > 1) {
       throw InputError(
           where + ": the oscillators lock onto " + rounded(harmonic_hz, 4) +
