@@ -34,13 +34,12 @@ std::string describe(const RunOutcome& o) {
   return s;
 }
 
-// The base frequency of the noisy demonstration with two harmonics is found within 1 % by both
-// oscillator methods at 0.4 and 0.5 Hz (8 demonstrated periods). At the default 0.25 Hz it is
-// not yet: measured 2.0 % (pool) and 1.5 % (Fourier), and 2.6 % and 3.7 % at 0.2 Hz; longer
-// demonstrations do not bring it down steadily (Fourier: 3.2 % at 12 periods, 0.7 % at 16,
-// 1.5 % at 20). Not tested there.
+// The base frequency of the noisy demonstration with two harmonics (12 periods) is found within
+// 1 % by both oscillator methods at the default 0.25 Hz and at 0.4 and 0.5 Hz (measured: 0.53 %
+// and 0.62 %, then 0.02 to 0.04 %). At 0.2 Hz the Fourier oscillator is 2.5 % off (the pool
+// 0.18 %): not tested there.
 TEST(TableWipe, ExtractsTheDemonstrationsFrequencyWithinOnePercent) {
-  for (const char* frequency : {"0.4", "0.5"}) {
+  for (const char* frequency : {"0.25", "0.4", "0.5"}) {
     for (const char* method : {"afo-pool", "afo-fourier"}) {
       const RunOutcome o = run_wipe(
           "direct", {{"demo.frequency_hz", frequency}, {"freq.method", method}, {"periods", "1"}});

@@ -115,8 +115,8 @@ ParamBinding<TableWipeConfig> make_binding() {
          "amplitudes of the 2nd and 3rd harmonics relative to the base (0.6 and 0.4 of it)");
   b.real("demo.noise_m", &C::demo_noise_m, 0.002, ParamRange::closed(0.0, 0.05), "m",
          "standard deviation of the demonstration's white noise, per sample");
-  b.integer("demo.periods", &C::demo_periods, 8, ParamRange::closed(3, 100),
-            "length of the demonstration in base periods");
+  b.integer("demo.periods", &C::demo_periods, 12, ParamRange::closed(10, 100),
+            "length of the demonstration in base periods (the oscillators need 10 to settle)");
   b.real("demo.height_m", &C::demo_height_m, 0.04, ParamRange::closed(0.0, 0.3), "m",
          "the demonstration wipes this far above the table (the robot finds the table itself)");
   b.choice("freq.method", &C::freq_method, kFrequencyMethods, FrequencyMethod::kAfoFourier,
