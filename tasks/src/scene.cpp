@@ -93,7 +93,9 @@ void check_body(const BodySpec& body) {
       }
       break;
     case BodyShape::kMesh:
-      if (body.mesh.empty()) throw InputError(context + ": shape mesh needs a mesh file");
+      if (body.mesh.empty() && body.mesh_data == nullptr) {
+        throw InputError(context + ": shape mesh needs a mesh file");
+      }
       if (!body.mesh_scale.allFinite() || body.mesh_scale.minCoeff() <= 0.0) {
         throw InputError(context + ": mesh_scale must be > 0 on each axis, got " +
                          vector_text(body.mesh_scale));
@@ -195,6 +197,10 @@ Scene build_scene(const SceneSpec& spec, AssetCache& assets) {
   for (std::size_t i = 0; i < spec.bodies.size(); ++i) {
     const BodySpec& body = spec.bodies[i];
     if (body.shape != BodyShape::kMesh) continue;
+    if (body.mesh_data != nullptr) {
+      meshes[i] = body.mesh_data;
+      continue;
+    }
     with_context("scene: body '" + body.name + "'",
                  [&] { meshes[i] = assets.mesh(body.mesh, body.mesh_scale); });
   }

@@ -7,8 +7,9 @@
 // impedance while one of the three force adaptation laws of P1 (eq 10-16: `velocity-resolved`,
 // `direct`, `diff`) shapes the DMP's height from the force the wrist sensor reads, towards the
 // reference force (constant, or a sine for P1 Fig 5). The pad on the flange is the sponge: its
-// contact with the table is compliant (`sponge.stiffness_n_per_m`). Tables: `flat`, or `tilted`
-// about y by `surface.slope_deg`.
+// contact with the table is compliant (`sponge.stiffness_n_per_m`). Tables: `flat`, `tilted`
+// about y by `surface.slope_deg`, `curved` (`surface.radius_m`) or `wavy` (`surface.amplitude_m`,
+// `surface.wavelength_m`), the last two generated meshes.
 //
 // Metrics per wiping period (`cycles`, counted from the first contact): `force_rms_n` and
 // `force_max_abs_error_n` (reference against the wrist's reading), `contact_fraction` (ticks at
@@ -29,6 +30,7 @@
 #include "tandem/core/format.hpp"
 #include "tandem/core/input_error.hpp"
 #include "tandem/engine/trace_recorder.hpp"
+#include "tandem/engine/triangle_mesh.hpp"
 #include "tandem/primitives/basis.hpp"
 #include "tandem/primitives/dmp_fit.hpp"
 #include "tandem/primitives/force_adaptation.hpp"
@@ -44,11 +46,13 @@ namespace tandem {
 
 namespace {
 
-enum class SurfaceShape { kFlat, kTilted };
+enum class SurfaceShape { kFlat, kTilted, kCurved, kWavy };
 enum class ReferenceShape { kConstant, kSine };
 
 const ChoiceTable<SurfaceShape> kSurfaces{{"flat", SurfaceShape::kFlat},
-                                          {"tilted", SurfaceShape::kTilted}};
+                                          {"tilted", SurfaceShape::kTilted},
+                                          {"curved", SurfaceShape::kCurved},
+                                          {"wavy", SurfaceShape::kWavy}};
 const ChoiceTable<ReferenceShape> kReferences{{"constant", ReferenceShape::kConstant},
                                               {"sine", ReferenceShape::kSine}};
 const ChoiceTable<ForceAdaptationMethod> kMethods{
@@ -78,6 +82,9 @@ struct TableWipeConfig {
   FrequencyMethod freq_method = FrequencyMethod::kAfoFourier;
   SurfaceShape surface = SurfaceShape::kFlat;
   double slope_deg = 0.0;
+  double radius_m = 0.0;
+  double surface_amplitude_m = 0.0;
+  double wavelength_m = 0.0;
   double table_x_m = 0.0;
   double table_below_m = 0.0;
   ReferenceShape reference = ReferenceShape::kConstant;
@@ -123,9 +130,16 @@ ParamBinding<TableWipeConfig> make_binding() {
            "frequency extraction: a pool of adaptive oscillators, or one with an adaptive "
            "Fourier series (primitives/frequency.hpp)");
   b.choice("surface.shape", &C::surface, kSurfaces, SurfaceShape::kFlat,
-           "the table top: flat, or tilted about y");
+           "the table top: flat, tilted about y, curved (a cylinder about y, highest at the "
+           "table's centre) or wavy (a sine along x); curved and wavy are generated meshes");
   b.real("surface.slope_deg", &C::slope_deg, 10.0, ParamRange::closed(-30.0, 30.0), "deg",
          "tilt of the tilted table along x (rising towards +x for a positive slope)");
+  b.real("surface.radius_m", &C::radius_m, 0.5, ParamRange::closed(0.2, 100.0), "m",
+         "radius of the curved table top (more than half the table's length)");
+  b.real("surface.amplitude_m", &C::surface_amplitude_m, 0.01, ParamRange::closed(0.0, 0.05), "m",
+         "amplitude of the wavy table top");
+  b.real("surface.wavelength_m", &C::wavelength_m, 0.2, ParamRange::closed(0.05, 2.0), "m",
+         "wavelength of the wavy table top along x");
   b.real("table.x_m", &C::table_x_m, 0.0, ParamRange::closed(-0.3, 0.3), "m",
          "table centre along x from the TCP's start");
   b.real("table.below_m", &C::table_below_m, 0.08, ParamRange::closed(0.0, 0.5), "m",
@@ -183,6 +197,38 @@ Eigen::MatrixXd demonstration(const TableWipeConfig& c, const Eigen::Vector3d& s
     demo(i, 1) = start.z() + c.demo_noise_m * noise(rng);
   }
   return demo;
+}
+
+// The table's length along x: the wiping path and some [m].
+double table_length(const TableWipeConfig& c) { return 4.0 * c.demo_amplitude_m + 0.3; }
+
+// Height of a curved or wavy table top above its centre at x along the table [m].
+double surface_height_m(const TableWipeConfig& c, double x_m) {
+  if (c.surface == SurfaceShape::kCurved) {
+    return std::sqrt(c.radius_m * c.radius_m - x_m * x_m) - c.radius_m;
+  }
+  return c.surface_amplitude_m * std::sin(2.0 * std::numbers::pi * x_m / c.wavelength_m);
+}
+
+// A curved or wavy table top as a sheet of triangles in its frame (the origin on the top at the
+// table's centre, z up), 2 mm apart along x, counter-clockwise seen from above.
+std::shared_ptr<const TriangleMesh> surface_mesh(const TableWipeConfig& c, double length_m,
+                                                 double width_m) {
+  auto mesh = std::make_shared<TriangleMesh>();
+  mesh->source = std::string("table-wipe's ") + choice_name(kSurfaces, c.surface) + " table";
+  const int cells = static_cast<int>(std::ceil(length_m / 0.002));
+  for (int i = 0; i <= cells; ++i) {
+    const double x = -0.5 * length_m + length_m * i / cells;
+    const double z = surface_height_m(c, x);
+    mesh->vertices_m.emplace_back(x, -0.5 * width_m, z);
+    mesh->vertices_m.emplace_back(x, 0.5 * width_m, z);
+  }
+  for (int i = 0; i < cells; ++i) {
+    const int a = 2 * i;
+    mesh->triangles.push_back({a, a + 2, a + 3});
+    mesh->triangles.push_back({a, a + 3, a + 1});
+  }
+  return mesh;
 }
 
 // The arm: first down until the wrist reads contact, then the periodic DMP of (x, z) with the
@@ -428,6 +474,12 @@ class TableWipeTask final : public BoundTask<TableWipeConfig> {
                        format_double(c.world.control_rate_hz) + " Hz");
     }
     const ForceAdaptationMethod method = choice_value(kMethods, controller);
+    const double table_length_m = table_length(c);
+    if (c.surface == SurfaceShape::kCurved && c.radius_m <= 0.5 * table_length_m) {
+      throw InputError("surface.radius_m = " + format_double(c.radius_m) +
+                       " must exceed half the table's length, " +
+                       format_double(0.5 * table_length_m) + " m (4 demo.amplitude_m + 0.3)");
+    }
 
     // The arm's start: the pad face down (its normal within 2.4 degrees of -z) 0.62 m from the
     // base, above the table.
@@ -517,17 +569,24 @@ class TableWipeTask final : public BoundTask<TableWipeConfig> {
       BodySpec table;
       table.name = "table";
       const double thickness_m = 0.04;
-      table.size_m = Eigen::Vector3d(4.0 * c.demo_amplitude_m + 0.3, 0.4, thickness_m);
+      table.size_m = Eigen::Vector3d(table_length(c), 0.4, thickness_m);
       table.mass_kg = 0.0;
+      table.material.friction = c.friction;
+      table.material.contact_stiffness_n_per_m = c.sponge_stiffness;
+      table.material.contact_damping_n_s_per_m = c.sponge_damping;
+      if (c.surface == SurfaceShape::kCurved || c.surface == SurfaceShape::kWavy) {
+        table.shape = BodyShape::kMesh;
+        table.mesh_data = surface_mesh(c, table.size_m.x(), table.size_m.y());
+        table.X_WB.translation() = table_centre;
+        spec.bodies.push_back(table);
+        return spec;
+      }
       const double slope_rad =
           c.surface == SurfaceShape::kTilted ? c.slope_deg * std::numbers::pi / 180.0 : 0.0;
       // Rising towards +x: a rotation about -y. The top face passes through table_centre.
       const Eigen::Matrix3d R(Eigen::AngleAxisd(-slope_rad, Eigen::Vector3d::UnitY()));
       table.X_WB.linear() = R;
       table.X_WB.translation() = table_centre - R * Eigen::Vector3d(0.0, 0.0, 0.5 * thickness_m);
-      table.material.friction = c.friction;
-      table.material.contact_stiffness_n_per_m = c.sponge_stiffness;
-      table.material.contact_damping_n_s_per_m = c.sponge_damping;
       spec.bodies.push_back(table);
     }
     return spec;

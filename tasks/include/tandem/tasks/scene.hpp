@@ -14,6 +14,7 @@
 namespace tandem {
 
 class AssetCache;
+struct TriangleMesh;
 
 /// A robot of a scene: a URDF placed with its root link frame B at X_WB.
 struct RobotSpec {
@@ -36,6 +37,8 @@ struct BodySpec {
   std::filesystem::path
       mesh;  ///< mesh file (relative to the data folder, or absolute), B its frame
   Eigen::Vector3d mesh_scale = Eigen::Vector3d::Ones();  ///< per-axis scale of the mesh file
+  /// A mesh made in memory (a generated surface), used as is instead of `mesh` when set.
+  std::shared_ptr<const TriangleMesh> mesh_data;
   /// [kg]; 0 makes the body static. A dynamic mesh collides as its convex hull.
   double mass_kg = 1.0;
   Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();  ///< [m]
