@@ -53,7 +53,7 @@ std::string describe(const RunOutcome& o) {
 
 // Every epoch runs in a freshly built world, so an uncoupled controller, which learns nothing,
 // repeats its first epoch exactly; the demonstrations' 16 cm height offset tilts the box by more
-// than 5 degrees at the end of the carry (measured 6.9: the welds and the wrists' rotational
+// than 5 degrees at the end of the carry (measured 6.84: the welds and the wrists' rotational
 // stiffness take part of the offset), and their 2 cm distance offset strains it (the wrists read
 // the hands pulling it apart, a negative squeeze; measured -20.5 N).
 TEST(BoxCarry, UncoupledArmsEndWithTheBoxTilted) {
