@@ -80,12 +80,10 @@ if(TARGET tandem_tasks)
   tandem_add_test(tasks/cli/cmd_dmp_test.cpp LIBS tandem::tasks)
   target_compile_definitions(test_tasks_cli_cmd_dmp PRIVATE TANDEM_BINARY="$<TARGET_FILE:tandem>")
   add_dependencies(test_tasks_cli_cmd_dmp tandem)
-  # Real recordings (../shared/data/periodic beside the source tree).
-  set(TANDEM_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data"
-      CACHE PATH "Shared data folder with the real recordings some tests read")
+  # Real recordings, copied into tests/data with their provenance and licence.
   tandem_add_test(tasks/cli/cmd_freq_test.cpp LIBS tandem::tasks)
   target_compile_definitions(test_tasks_cli_cmd_freq PRIVATE TANDEM_BINARY="$<TARGET_FILE:tandem>"
-                             TANDEM_SHARED_DATA_DIR="${TANDEM_SHARED_DATA_DIR}")
+                             TANDEM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
   add_dependencies(test_tasks_cli_cmd_freq tandem)
   tandem_add_test(tasks/cli/cmd_model_test.cpp LIBS tandem::tasks)
   target_compile_definitions(test_tasks_cli_cmd_model PRIVATE TANDEM_BINARY="$<TARGET_FILE:tandem>")

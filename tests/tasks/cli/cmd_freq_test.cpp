@@ -18,7 +18,7 @@ namespace fs = std::filesystem;
 using cli_test::Result;
 using cli_test::slurp;
 
-const fs::path kPeriodic = fs::path(TANDEM_SHARED_DATA_DIR) / "periodic";
+const fs::path kPeriodic = fs::path(TANDEM_TEST_DATA_DIR) / "periodic";
 
 struct Recording {
   const char* file;
