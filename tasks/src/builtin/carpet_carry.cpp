@@ -615,8 +615,8 @@ class CarpetWorlds final : public EpisodeWorld {
   void command(int arm, const ArmCommand& command) override { current().command(arm, command); }
   void step() override { current().step(); }
   const Status& status() const override { return current().status(); }
-  // The first epoch's world: a recording shows the first epoch.
-  const World* bullet_world() const override { return worlds_.front().arms->bullet_world(); }
+  // The current epoch's world: a recording follows the epochs, one after the other.
+  const World* bullet_world() const override { return current().bullet_world(); }
 
   BulletArmsWorld& current() { return *worlds_[static_cast<std::size_t>(epoch_)].arms; }
   const BulletArmsWorld& current() const { return *worlds_[static_cast<std::size_t>(epoch_)].arms; }
