@@ -56,6 +56,7 @@ void ArmController::make_message(const ArmObservation& observation, PeerMessage&
   message.v_WC_W = observation.V_WTcp_W.head<3>();
   message.w_WC_W = observation.V_WTcp_W.tail<3>();
   message.f_C_W = observation.F_env_W.head<3>();
+  message.p_WD_W = message.p_WC_W;
 }
 
 EpisodeStats run_episode(const EpisodeClock& clock, EpisodeWorld& world,

@@ -219,6 +219,19 @@ TEST(BoxCarry, OutOfReachScenariosAreRefusedNamingTheLimit) {
   EXPECT_NE(library.find("outside the demonstration library"), std::string::npos) << library;
 }
 
+// The sensed distance of a welded box cannot change, so the distance spring on the sensed TCPs
+// barely sees the pull of the demonstrations' 2 cm distance offset (the wrists read -16 N after
+// ILC). Acting between the hand positions the DMPs command, it sees it: ILC still levels the
+// box within 8 epochs and the strain falls to less than half (measured -6.1 N; epoch 4).
+TEST(BoxCarry, DistanceSpringOnTheCommandedHandsRelievesTheStrain) {
+  const RunOutcome& sensed = default_run("ilc");
+  const RunOutcome commanded = run_box("ilc", {{"coupling.distance_on", "desired"}});
+  EXPECT_TRUE(commanded.result.status.is_ok()) << describe(commanded);
+  EXPECT_LE(commanded.result.metrics.get("epochs_to_converge"), 8.0) << describe(commanded);
+  EXPECT_LT(std::abs(commanded.result.metrics.get("internal_force_n")),
+            0.5 * std::abs(sensed.result.metrics.get("internal_force_n")));
+}
+
 // The torso's turn extends the reach: a 0.4 m carry, refused with the torso still, is accepted
 // with a 30 degree hip turn during the carry (its joint servo follows the task's profile), and
 // the box goes at least 0.3 m sideways without being dropped (measured 0.34 m; the hands reach

@@ -76,6 +76,10 @@ const ChoiceTable<GraspMode> kGraspModes{{"weld", GraspMode::kWeld},
                                          {"friction", GraspMode::kFriction}};
 
 enum class DmpSource { kLibrary, kFit };
+
+enum class CouplingPoint { kMeasured, kDesired };
+const ChoiceTable<CouplingPoint> kCouplingPoints{{"measured", CouplingPoint::kMeasured},
+                                                 {"desired", CouplingPoint::kDesired}};
 const ChoiceTable<DmpSource> kDmpSources{{"library", DmpSource::kLibrary},
                                          {"fit", DmpSource::kFit}};
 
@@ -126,6 +130,7 @@ struct BoxCarryConfig {
   double distance_spring_n_per_m = 0.0;
   double coupling_gain_m_per_n = 0.0;
   bool predict_peer = true;
+  CouplingPoint coupling_point = CouplingPoint::kMeasured;
   int ilc_samples = 0;
   double ilc_q = 0.0;
   double ilc_learning_gain = 0.0;
@@ -229,6 +234,10 @@ ParamBinding<BoxCarryConfig> make_binding() {
          "virtual spring on the hands' horizontal distance, P2 eq 10 (rest: the grasp's)");
   b.real("coupling.gain_m_per_n", &C::coupling_gain_m_per_n, 0.01, ParamRange::closed(0.0, 10.0),
          "m/N", "velocity coupling C = gain F_spring on each DMP (P2 eq 7)");
+  b.choice("coupling.distance_on", &C::coupling_point, kCouplingPoints, CouplingPoint::kMeasured,
+           "the distance spring acts between the hands as sensed, or between the hand positions "
+           "the two DMPs command (which shows the strain a rigid grasp hides from the sensed "
+           "distance); the height spring always acts on the sensed TCPs");
   b.flag("coupling.predict", &C::predict_peer, true,
          "extrapolate the peer's hand over the message's age with the velocity it sent");
   b.integer("ilc.samples", &C::ilc_samples, 200, ParamRange::closed(2, 100000),
@@ -481,8 +490,15 @@ class CarryController final : public ArmController {
     if (kind_ == BoxController::kRrilc) rrilc_.finish_trial();
   }
 
+  // The peer also hears the hand position this arm's DMP commands.
+  void make_message(const ArmObservation& o, PeerMessage& message) const override {
+    ArmController::make_message(o, message);
+    message.p_WD_W = state_.y;
+  }
+
   void step(const ArmObservation& o, const PeerMessage* peer, ArmCommand& command) override {
     tcp_W_ = o.X_WTcp.translation();
+    const bool desired_distance = c_.coupling_point == CouplingPoint::kDesired;
     F_env_W_ = o.F_env_W.head<3>();
     error_.setZero();
     const bool coupled = kind_ != BoxController::kUncoupled;
@@ -493,7 +509,11 @@ class CarryController final : public ArmController {
       // the velocity it sent.
       const double age_s = c_.predict_peer ? o.time_s - peer->sent_time_s : 0.0;
       const Eigen::Vector3d p_peer = peer->p_WC_W + age_s * peer->v_WC_W;
-      const Eigen::Vector2d to_peer = (p_peer - tcp_W_).head<2>();
+      // The distance spring's ends: the sensed TCPs (the peer's extrapolated), or the commanded
+      // hand positions (the peer's as it sent it).
+      const Eigen::Vector2d to_peer = desired_distance
+                                          ? Eigen::Vector2d((peer->p_WD_W - state_.y).head<2>())
+                                          : Eigen::Vector2d((p_peer - tcp_W_).head<2>());
       const double distance_m = to_peer.norm();
       const double epoch_time_s = static_cast<double>(o.window_tick) * dt_s_;
       const bool holding = epoch_time_s >= hold_from_s_ && epoch_time_s < hold_until_s_;
@@ -709,9 +729,8 @@ class BoxCarryHooks final : public EpisodeHooks {
     const double t = static_cast<double>(first_arm.window_tick) * dt_s_;
     // The torso turns during the carry, held by its own joint servo.
     const double carry_from_s = timeline_.lift_at_s + c_.lift_s;
-    const double hip_rad =
-        hip_start_rad_ + c_.hip_yaw_deg * std::numbers::pi / 180.0 *
-                             minimum_jerk_blend((t - carry_from_s) / c_.carry_s);
+    const double hip_rad = hip_start_rad_ + c_.hip_yaw_deg * std::numbers::pi / 180.0 *
+                                                minimum_jerk_blend((t - carry_from_s) / c_.carry_s);
     world_->set_hold_target(0, hip_, hip_rad);
     if (c_.grasp_mode == GraspMode::kWeld) {
       if (!held_ && !released_ && t >= timeline_.closed_s && t < timeline_.lift_at_s + c_.lift_s) {

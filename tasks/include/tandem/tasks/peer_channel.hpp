@@ -19,6 +19,9 @@ struct PeerMessage {
   Eigen::Vector3d v_WC_W = Eigen::Vector3d::Zero();          ///< Coupling point velocity [m/s].
   Eigen::Vector3d w_WC_W = Eigen::Vector3d::Zero();          ///< Angular velocity [rad/s].
   Eigen::Vector3d f_C_W = Eigen::Vector3d::Zero();           ///< Force the arm exerts at C [N].
+  /// Where the sender commands its coupling point to be (its DMP's output) [m]; the sensed
+  /// position unless the controller sends its command.
+  Eigen::Vector3d p_WD_W = Eigen::Vector3d::Zero();
   double phase_rad = 0.0;                                    ///< Sender's DMP phase [rad].
 };
 
