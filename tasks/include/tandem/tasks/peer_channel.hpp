@@ -22,7 +22,7 @@ struct PeerMessage {
   /// Where the sender commands its coupling point to be (its DMP's output) [m]; the sensed
   /// position unless the controller sends its command.
   Eigen::Vector3d p_WD_W = Eigen::Vector3d::Zero();
-  double phase_rad = 0.0;                                    ///< Sender's DMP phase [rad].
+  double phase_rad = 0.0;  ///< Sender's DMP phase [rad].
 };
 
 /// Parameters of a one-way peer channel (scenario names `channel.latency_s`,
