@@ -52,6 +52,7 @@
 #include "tandem/robots/robot_data.hpp"
 #include "tandem/tasks/assets.hpp"
 #include "tandem/tasks/bullet_arms.hpp"
+#include "tandem/tasks/epoch_worlds.hpp"
 #include "tandem/tasks/param_binding.hpp"
 #include "tandem/tasks/schema_pieces.hpp"
 #include "tandem/tasks/task.hpp"
@@ -601,54 +602,9 @@ double tilt_deg(const Eigen::Isometry3d& X_WBox) {
   return std::acos(cosine) * 180.0 / std::numbers::pi;
 }
 
-// The worlds of all epochs, built before the loop (so that nothing allocates in it), stepped one
-// after the other: epoch e runs in a fresh world e.
-class EpochWorlds final : public EpisodeWorld {
- public:
-  // Each world's two hand grasps of the box are prepared here, before the loop, so that grasping
-  // and releasing during the run allocate nothing.
-  EpochWorlds(std::vector<std::unique_ptr<BulletArmsWorld>> worlds, const std::string& object)
-      : worlds_(std::move(worlds)) {
-    for (const auto& epoch_world : worlds_) {
-      World& w = epoch_world->scene().world();
-      const MultiBodyHandle robot = epoch_world->scene().robot("armar");
-      const BodyHandle box = epoch_world->scene().body(object);
-      const MultiBody& mb = w.multibody(robot);
-      grasps_.push_back({w.prepare_grasp(robot, mb.link_index("right_hand"), box),
-                         w.prepare_grasp(robot, mb.link_index("left_hand"), box)});
-    }
-  }
-  Plant plant() const override { return Plant::kBullet; }
-  int arms() const override { return current().arms(); }
-  void observe(int arm, ArmObservation& observation) override {
-    current().observe(arm, observation);
-  }
-  void command(int arm, const ArmCommand& command) override { current().command(arm, command); }
-  void step() override { current().step(); }
-  const Status& status() const override { return current().status(); }
-  // The current epoch's world: a recording follows the epochs, one after the other.
-  const World* bullet_world() const override { return current().bullet_world(); }
-
-  BulletArmsWorld& current() { return *worlds_[static_cast<std::size_t>(epoch_)]; }
-  const BulletArmsWorld& current() const { return *worlds_[static_cast<std::size_t>(epoch_)]; }
-  int epoch() const { return epoch_; }
-  int epochs() const { return static_cast<int>(worlds_.size()); }
-  // The current world's prepared grasp of hand `arm` (0 right, 1 left).
-  GraspHandle grasp(int arm) const {
-    return grasps_[static_cast<std::size_t>(epoch_)][static_cast<std::size_t>(arm)];
-  }
-  // Moves on to the next epoch's world; false after the last.
-  bool next() {
-    if (epoch_ + 1 >= epochs()) return false;
-    ++epoch_;
-    return true;
-  }
-
- private:
-  std::vector<std::unique_ptr<BulletArmsWorld>> worlds_;
-  std::vector<std::array<GraspHandle, 2>> grasps_;
-  int epoch_ = 0;
-};
+// Each epoch world's two hand grasps of the object (0 right, 1 left), prepared before the loop
+// so that grasping and releasing during the run allocate nothing.
+using BoxWorlds = EpochWorlds<std::array<GraspHandle, 2>>;
 
 // One epoch's grasp, trace and metrics. Welded, the grasp is made at the first tick after the
 // hands closed in on the object at which both TCPs are within tolerance of their grasp points,
@@ -656,7 +612,7 @@ class EpochWorlds final : public EpisodeWorld {
 // it, and the hands open when it is set down.
 class BoxCarryHooks final : public EpisodeHooks {
  public:
-  BoxCarryHooks(TraceRecorder& trace, const BoxCarryConfig& c, double dt_s, EpochWorlds& worlds,
+  BoxCarryHooks(TraceRecorder& trace, const BoxCarryConfig& c, double dt_s, BoxWorlds& worlds,
                 CarryController& right, CarryController& left, const GraspPlan& plan,
                 const std::string& object, const Eigen::Vector3d& target, double table_top_z_m,
                 DofIndex hip, double hip_start_rad)
@@ -706,8 +662,8 @@ class BoxCarryHooks final : public EpisodeHooks {
     epoch_ = worlds_.epoch();
     world_ = &worlds_.current();
     for (CarryController* arm : arm_) arm->begin_epoch();
-    grasps_[0] = worlds_.grasp(0);
-    grasps_[1] = worlds_.grasp(1);
+    grasps_[0] = worlds_.extra()[0];
+    grasps_[1] = worlds_.extra()[1];
     held_ = false;
     ever_held_ = false;
     released_ = false;
@@ -850,7 +806,7 @@ class BoxCarryHooks final : public EpisodeHooks {
   const BoxCarryConfig& c_;
   Timeline timeline_;
   double dt_s_;
-  EpochWorlds& worlds_;
+  BoxWorlds& worlds_;
   BulletArmsWorld* world_ = nullptr;
   CarryController* arm_[2];
   Eigen::Vector3d grasp_point_[2];
@@ -1103,14 +1059,21 @@ class BoxCarryTask final : public Task {
       arms.push_back(std::make_unique<CarryController>(c, kind, std::move(arm.position),
                                                        std::move(arm.orientation), timeline, dt_s));
     }
-    std::vector<std::unique_ptr<BulletArmsWorld>> epoch_worlds;
+    std::vector<BoxWorlds::Epoch> epoch_worlds;
     for (int epoch = 0; epoch < c.epochs; ++epoch) {
-      auto world = std::make_unique<BulletArmsWorld>(
+      BoxWorlds::Epoch e;
+      e.arms = std::make_unique<BulletArmsWorld>(
           build_scene(scene_spec(c, object_W, table_top_z_m, true), *context.assets), arm_specs());
-      for (int a = 0; a < 2; ++a) world->set_robot_configuration(a, q0);
-      epoch_worlds.push_back(std::move(world));
+      for (int a = 0; a < 2; ++a) e.arms->set_robot_configuration(a, q0);
+      World& w = e.arms->scene().world();
+      const MultiBodyHandle robot = e.arms->scene().robot("armar");
+      const BodyHandle object = e.arms->scene().body(object_name(c));
+      const MultiBody& mb = w.multibody(robot);
+      e.extra = {w.prepare_grasp(robot, mb.link_index("right_hand"), object),
+                 w.prepare_grasp(robot, mb.link_index("left_hand"), object)};
+      epoch_worlds.push_back(std::move(e));
     }
-    EpochWorlds worlds(std::move(epoch_worlds), object_name(c));
+    BoxWorlds worlds(std::move(epoch_worlds));
     const DofIndex hip = model->dof_index("hip_yaw");
     BoxCarryHooks hooks(context.trace, c, dt_s, worlds, *arms[0], *arms[1], plan, object_name(c),
                         target, table_top_z_m, hip, q0[hip.value]);

@@ -50,6 +50,7 @@
 #include "tandem/primitives/ilc.hpp"
 #include "tandem/tasks/assets.hpp"
 #include "tandem/tasks/bullet_arms.hpp"
+#include "tandem/tasks/epoch_worlds.hpp"
 #include "tandem/tasks/param_binding.hpp"
 #include "tandem/tasks/schema_pieces.hpp"
 #include "tandem/tasks/task.hpp"
@@ -596,43 +597,12 @@ class IdleArmController final : public ArmController {
 };
 
 // One epoch's world: the scene, its carpet and the two prepared grasps of the bars.
-struct CarpetWorld {
-  std::unique_ptr<BulletArmsWorld> arms;
+// What each epoch world keeps beside it: the carpet and the robots' prepared grasps of its bars.
+struct CarpetEpoch {
   SoftBodyHandle carpet;
   std::array<GraspHandle, 2> grasps;
 };
-
-// The worlds of all epochs, built before the loop (so that nothing allocates in it), stepped one
-// after the other: epoch e runs in a fresh world e.
-class CarpetWorlds final : public EpisodeWorld {
- public:
-  explicit CarpetWorlds(std::vector<CarpetWorld> worlds) : worlds_(std::move(worlds)) {}
-  Plant plant() const override { return Plant::kBullet; }
-  int arms() const override { return current().arms(); }
-  void observe(int arm, ArmObservation& observation) override {
-    current().observe(arm, observation);
-  }
-  void command(int arm, const ArmCommand& command) override { current().command(arm, command); }
-  void step() override { current().step(); }
-  const Status& status() const override { return current().status(); }
-  // The current epoch's world: a recording follows the epochs, one after the other.
-  const World* bullet_world() const override { return current().bullet_world(); }
-
-  BulletArmsWorld& current() { return *worlds_[static_cast<std::size_t>(epoch_)].arms; }
-  const BulletArmsWorld& current() const { return *worlds_[static_cast<std::size_t>(epoch_)].arms; }
-  const CarpetWorld& current_epoch() const { return worlds_[static_cast<std::size_t>(epoch_)]; }
-  int epoch() const { return epoch_; }
-  int epochs() const { return static_cast<int>(worlds_.size()); }
-  bool next() {
-    if (epoch_ + 1 >= epochs()) return false;
-    ++epoch_;
-    return true;
-  }
-
- private:
-  std::vector<CarpetWorld> worlds_;
-  int epoch_ = 0;
-};
+using CarpetWorlds = EpochWorlds<CarpetEpoch>;
 
 // One epoch's grasps, trace and metrics. Each robot's hand grasps its bar at the first tick after
 // the hands closed in at which its TCP is within tolerance of its grasp point; both let go when
@@ -694,7 +664,7 @@ class CarpetCarryHooks final : public EpisodeHooks {
   }
 
   Status after_tick(const ArmObservation& first_robot, bool recording) override {
-    const CarpetWorld& cw = worlds_.current_epoch();
+    const CarpetEpoch& cw = worlds_.extra();
     World& w = worlds_.current().scene().world();
     const double t = static_cast<double>(first_robot.window_tick) * dt_s_;
     const Timeline& tl = plan_.timeline;
@@ -793,7 +763,7 @@ class CarpetCarryHooks final : public EpisodeHooks {
   }
 
   void fill(MetricSet& m) {
-    const CarpetWorld& cw = worlds_.current_epoch();
+    const CarpetEpoch& cw = worlds_.extra();
     World& w = worlds_.current().scene().world();
     for (int r = 0; r < 2; ++r) w.release(cw.grasps[static_cast<std::size_t>(r)]);
     const Eigen::Vector2d centre = carpet_centre(w, cw.carpet);
@@ -930,17 +900,18 @@ class CarpetCarryTask final : public Task {
         std::max(2, static_cast<int>(std::ceil(c.length_m / c.node_spacing_m)) + 1);
     const int nodes_across =
         std::max(2, static_cast<int>(std::ceil(c.width_m / c.node_spacing_m)) + 1);
-    std::vector<CarpetWorld> epoch_worlds;
+    std::vector<CarpetWorlds::Epoch> epoch_worlds;
     for (int epoch = 0; epoch < c.epochs; ++epoch) {
-      CarpetWorld cw;
-      cw.arms = std::make_unique<BulletArmsWorld>(build_scene(scene_spec(c, true), *context.assets),
-                                                  arm_specs(c), JointHold{});
+      CarpetWorlds::Epoch epoch_world;
+      CarpetEpoch& cw = epoch_world.extra;
+      epoch_world.arms = std::make_unique<BulletArmsWorld>(
+          build_scene(scene_spec(c, true), *context.assets), arm_specs(c), JointHold{});
       for (int r = 0; r < 2; ++r) {
-        cw.arms->set_robot_configuration(
-            r, start_configuration(*cw.arms->scene().robot_model(kRobotNames[r]),
+        epoch_world.arms->set_robot_configuration(
+            r, start_configuration(*epoch_world.arms->scene().robot_model(kRobotNames[r]),
                                    platform_start_W[r]));
       }
-      World& w = cw.arms->scene().world();
+      World& w = epoch_world.arms->scene().world();
       SoftPatchParams patch;
       const double z = c.table_height_m + kCarpetLiftM;
       patch.corner00_W = Eigen::Vector3d(-0.5 * c.length_m, -0.5 * c.width_m, z);
@@ -955,20 +926,20 @@ class CarpetCarryTask final : public Task {
       patch.damping = c.carpet_damping;
       cw.carpet = w.add_soft_patch("carpet", patch);
       for (int r = 0; r < 2; ++r) {
-        const BodyHandle bar = cw.arms->scene().body(kBarNames[r]);
+        const BodyHandle bar = epoch_world.arms->scene().body(kBarNames[r]);
         const double x = layout[r].side * 0.5 * c.length_m;
         for (int k = 0; k < nodes_across; ++k) {
           const double y = -0.5 * c.width_m + c.width_m * k / (nodes_across - 1);
           w.anchor_soft_node(cw.carpet, Eigen::Vector3d(x, y, z), bar);
         }
-        const MultiBodyHandle robot = cw.arms->scene().robot(kRobotNames[r]);
+        const MultiBodyHandle robot = epoch_world.arms->scene().robot(kRobotNames[r]);
         const int hand = w.multibody(robot).link_index("right_hand");
         cw.grasps[static_cast<std::size_t>(r)] = w.prepare_grasp(robot, hand, bar);
       }
       // The carpet's contacts with tables and robots read Bullet's distance field, built now so
       // that the run allocates nothing.
       w.prepare_soft_contacts(cw.carpet);
-      epoch_worlds.push_back(std::move(cw));
+      epoch_worlds.push_back(std::move(epoch_world));
     }
     CarpetWorlds worlds(std::move(epoch_worlds));
     CarpetCarryHooks hooks(context.trace, c, plan, dt_s, worlds, *robots[0], *robots[1], grasp_W[0],
