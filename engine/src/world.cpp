@@ -1,5 +1,6 @@
 #include "tandem/engine/world.hpp"
 
+#include <BulletCollision/CollisionShapes/btCompoundShape.h>
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
@@ -166,6 +167,35 @@ BodyHandle World::add_mesh_body(std::string name, std::shared_ptr<const Triangle
   body->geometry.type = BodyGeometry::Type::kMesh;
   body->geometry.mesh = mesh;
   body->mesh = std::move(mesh);
+  return add_body(std::move(name), std::move(body), mass_kg, X_WB, material);
+}
+
+BodyHandle World::add_compound_body(std::string name,
+                                    const std::vector<std::shared_ptr<const TriangleMesh>>& parts,
+                                    double mass_kg, const Eigen::Isometry3d& X_WB,
+                                    const ContactMaterial& material) {
+  require(!parts.empty(), "compound body '" + name + "': no parts");
+  require(mass_kg > 0.0, "compound body '" + name + "': mass_kg must be > 0");
+  auto compound = std::make_unique<btCompoundShape>(false, static_cast<int>(parts.size()));
+  auto merged = std::make_shared<TriangleMesh>();
+  merged->source = name;
+  for (const auto& part : parts) {
+    require(part != nullptr && !part->triangles.empty(),
+            "compound body '" + name + "': empty part");
+    compound->addChildShape(btTransform::getIdentity(), impl_->keep(detail::make_convex_hull(*part)));
+    const int offset = static_cast<int>(merged->vertices_m.size());
+    merged->vertices_m.insert(merged->vertices_m.end(), part->vertices_m.begin(),
+                              part->vertices_m.end());
+    for (const auto& t : part->triangles) {
+      merged->triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+    }
+  }
+  auto body = std::make_unique<Body>();
+  btCollisionShape* shape = impl_->keep(std::move(compound));
+  body->rigid = make_rigid(shape, mass_kg);
+  body->geometry.type = BodyGeometry::Type::kMesh;
+  body->geometry.mesh = merged;
+  body->mesh = std::move(merged);
   return add_body(std::move(name), std::move(body), mass_kg, X_WB, material);
 }
 

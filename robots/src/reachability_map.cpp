@@ -1,11 +1,13 @@
 #include "tandem/robots/reachability_map.hpp"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <numbers>
 #include <string>
 
@@ -308,9 +310,12 @@ void BasePoseQuery::validate() const {
   }
 }
 
-BasePose best_base_pose(const ReachabilityMap& map, const BasePoseQuery& query) {
+namespace {
+
+// Calls visit(x, y, yaw) for every collision-free, admissible candidate of the query.
+template <class Visit>
+void for_each_base_candidate(const BasePoseQuery& query, Visit&& visit) {
   query.validate();
-  BasePose best;
   const int steps = static_cast<int>(std::floor(query.search_radius_m / query.xy_step_m));
   const Eigen::Vector2d g(query.p_WGrasp.x(), query.p_WGrasp.y());
   for (int ix = -steps; ix <= steps; ++ix) {
@@ -332,19 +337,58 @@ BasePose best_base_pose(const ReachabilityMap& map, const BasePoseQuery& query) 
       }
       for (int k = 0; k < query.yaw_steps; ++k) {
         const double yaw = -std::numbers::pi + 2.0 * std::numbers::pi * k / query.yaw_steps;
-        const double c = std::cos(yaw);
-        const double s = std::sin(yaw);
-        const Eigen::Vector3d d(query.p_WGrasp.x() - base.x(), query.p_WGrasp.y() - base.y(),
-                                query.p_WGrasp.z());
-        const Eigen::Vector3d p_R(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z());
-        const double m = map.manipulability_at(p_R);
-        if (m > query.min_manipulability && m > best.manipulability) {
-          best = BasePose{true, base.x(), base.y(), yaw, m};
-        }
+        if (query.admissible && !query.admissible(base.x(), base.y(), yaw)) continue;
+        visit(base.x(), base.y(), yaw);
       }
     }
   }
+}
+
+// The grasp point p_W in the frame R at (x, y, yaw), R's origin `height_m` above the floor.
+Eigen::Vector3d in_root_frame(const Eigen::Vector3d& p_W, double x, double y, double yaw,
+                              double height_m) {
+  const double c = std::cos(yaw);
+  const double s = std::sin(yaw);
+  const Eigen::Vector3d d(p_W.x() - x, p_W.y() - y, p_W.z() - height_m);
+  return {c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z()};
+}
+
+}  // namespace
+
+BasePose best_base_pose(const ReachabilityMap& map, const BasePoseQuery& query) {
+  BasePose best;
+  for_each_base_candidate(query, [&](double x, double y, double yaw) {
+    const double m = map.manipulability_at(in_root_frame(query.p_WGrasp, x, y, yaw, 0.0));
+    if (m > query.min_manipulability && m > best.manipulability) {
+      best = BasePose{true, x, y, yaw, m};
+    }
+  });
   return best;
+}
+
+std::vector<BasePose> ranked_base_poses(const std::vector<GraspTarget>& targets,
+                                        const BasePoseQuery& query, double root_height_m,
+                                        int max_count) {
+  if (targets.empty() || max_count < 1) {
+    throw InputError("ranked_base_poses: needs at least one target and max_count >= 1");
+  }
+  for (const GraspTarget& t : targets) {
+    if (t.map == nullptr) throw InputError("ranked_base_poses: a target without a map");
+  }
+  std::vector<BasePose> found;
+  for_each_base_candidate(query, [&](double x, double y, double yaw) {
+    double m = std::numeric_limits<double>::infinity();
+    for (const GraspTarget& t : targets) {
+      m = std::min(m, t.map->manipulability_at(in_root_frame(t.p_WGrasp, x, y, yaw, root_height_m)));
+    }
+    if (m > query.min_manipulability) found.push_back(BasePose{true, x, y, yaw, m});
+  });
+  // Best first; ties keep the search order (x, then y, then yaw), so the ranking is deterministic.
+  std::stable_sort(found.begin(), found.end(), [](const BasePose& a, const BasePose& b) {
+    return a.manipulability > b.manipulability;
+  });
+  if (found.size() > static_cast<std::size_t>(max_count)) found.resize(static_cast<std::size_t>(max_count));
+  return found;
 }
 
 }  // namespace tandem

@@ -1,6 +1,8 @@
 #include "tandem/tasks/assets.hpp"
 
 #include <cstdlib>
+#include <random>
+#include <sstream>
 #include <system_error>
 #include <utility>
 
@@ -141,6 +143,25 @@ std::shared_ptr<const ReachabilityMap> AssetCache::reachability_map(const fs::pa
   auto map = std::make_shared<const ReachabilityMap>(ReachabilityMap::load(existing_file(path)));
   ++loads_;
   reachability_maps_.emplace(key, map);
+  return map;
+}
+
+std::shared_ptr<const ReachabilityMap> AssetCache::reachability_map(
+    const fs::path& urdf, const std::string& chain, const ReachabilityGrid& grid,
+    std::uint64_t samples, std::uint64_t seed) {
+  grid.validate();
+  const std::shared_ptr<const RobotModel> model = robot_model(urdf);
+  const KinematicChain& kinematic_chain = model->chain(chain);
+  std::ostringstream key;
+  key.precision(17);
+  key << resolve(urdf).string() << '|' << chain << '|' << grid.min_corner_m.transpose() << '|'
+      << grid.cell_size_m << '|' << grid.cells.transpose() << '|' << samples << '|' << seed;
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (const auto it = built_maps_.find(key.str()); it != built_maps_.end()) return it->second;
+  std::mt19937_64 rng(seed);
+  auto map = std::make_shared<const ReachabilityMap>(build_reachability_map(
+      *model, kinematic_chain, grid, samples, model->neutral_configuration(), rng));
+  built_maps_.emplace(key.str(), map);
   return map;
 }
 

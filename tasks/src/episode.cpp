@@ -182,6 +182,7 @@ EpisodeStats run_episode(const EpisodeClock& clock, EpisodeWorld& world,
         context.progress(static_cast<double>(tick) / static_cast<double>(clock.ticks));
       }
     }
+    if (hooks.finished()) break;
   }
   stats.loop_wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();

@@ -135,6 +135,12 @@ std::string metrics_json(const TaskDescription& task, std::string_view controlle
   Json labels = Json::object();
   for (const auto& [name, value] : result.labels) labels[name] = value;
   root["labels"] = std::move(labels);
+  Json states = Json::array();
+  for (const auto& state : result.states) {
+    states.push_back(
+        Json{{"name", state.name}, {"enter_s", state.enter_s}, {"exit_s", state.exit_s}});
+  }
+  root["states"] = std::move(states);
   Json cycles = Json::array();
   for (const auto& cycle : result.cycles) cycles.push_back(metrics_object(cycle));
   root["cycles"] = std::move(cycles);

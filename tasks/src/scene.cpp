@@ -93,6 +93,14 @@ void check_body(const BodySpec& body) {
       }
       break;
     case BodyShape::kMesh:
+      if (!body.mesh_parts.empty()) {
+        if (body.mass_kg <= 0.0) throw InputError(context + ": mesh_parts need a mass > 0");
+        for (const auto& part : body.mesh_parts) {
+          if (part == nullptr) throw InputError(context + ": a mesh part is empty");
+          with_context(context, [&] { validate_mesh(*part); });
+        }
+        break;
+      }
       if (body.mesh.empty() && body.mesh_data == nullptr) {
         throw InputError(context + ": shape mesh needs a mesh file");
       }
@@ -196,7 +204,7 @@ Scene build_scene(const SceneSpec& spec, AssetCache& assets) {
   std::vector<std::shared_ptr<const TriangleMesh>> meshes(spec.bodies.size());
   for (std::size_t i = 0; i < spec.bodies.size(); ++i) {
     const BodySpec& body = spec.bodies[i];
-    if (body.shape != BodyShape::kMesh) continue;
+    if (body.shape != BodyShape::kMesh || !body.mesh_parts.empty()) continue;
     if (body.mesh_data != nullptr) {
       meshes[i] = body.mesh_data;
       continue;
@@ -249,6 +257,11 @@ Scene build_scene(const SceneSpec& spec, AssetCache& assets) {
         handle = world.add_sphere(body.name, body.radius_m, body.mass_kg, body.X_WB, body.material);
         break;
       case BodyShape::kMesh:
+        if (!body.mesh_parts.empty()) {
+          handle = world.add_compound_body(body.name, body.mesh_parts, body.mass_kg, body.X_WB,
+                                           body.material);
+          break;
+        }
         handle = world.add_mesh_body(body.name, meshes[i], body.mass_kg, body.X_WB, body.material);
         break;
     }

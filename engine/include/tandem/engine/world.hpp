@@ -178,6 +178,14 @@ class World {
   BodyHandle add_mesh_body(std::string name, std::shared_ptr<const TriangleMesh> mesh,
                            double mass_kg, const Eigen::Isometry3d& X_WB,
                            const ContactMaterial& material = {});
+  /// A dynamic body made of convex parts (a chair: its star, column, seat, back and casters),
+  /// each colliding as its convex hull, all in the body frame B, which Bullet takes as the
+  /// body's centre of mass: place the parts around it. Inertia of the parts' bounding box;
+  /// `mass_kg` > 0. The parts together are the body's mesh in recordings.
+  BodyHandle add_compound_body(std::string name,
+                               const std::vector<std::shared_ptr<const TriangleMesh>>& parts,
+                               double mass_kg, const Eigen::Isometry3d& X_WB,
+                               const ContactMaterial& material = {});
   /// The static floor: a 100 m x 100 m slab with its top face at z = height_m.
   BodyHandle add_ground(double height_m = 0.0, const ContactMaterial& material = {});
 

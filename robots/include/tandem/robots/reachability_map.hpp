@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <random>
 #include <string>
 #include <vector>
@@ -105,6 +106,9 @@ struct BasePoseQuery {
   double footprint_radius_m = 0.4;  ///< the base is a disc of this radius on the floor
   double min_manipulability = 0.0;  ///< cells at or below this do not count as reachable
   std::vector<FloorObstacle> obstacles;
+  /// Further conditions on a candidate (x, y, yaw) of the chain root frame R in W (the robot must
+  /// stay behind the object it will push, clear of a rotated footprint); empty: none.
+  std::function<bool(double x_m, double y_m, double yaw_rad)> admissible;
 
   /// Throws InputError for non-positive radius, step or yaw count, or an inverted obstacle.
   void validate() const;
@@ -124,5 +128,21 @@ struct BasePose {
 /// "maximal manipulability without violating collision constraints"). found = false if no
 /// candidate reaches the grasp.
 BasePose best_base_pose(const ReachabilityMap& map, const BasePoseQuery& query);
+
+/// One hand of a multi-hand grasp: the map of its chain and its grasp point in W [m].
+struct GraspTarget {
+  const ReachabilityMap* map = nullptr;
+  Eigen::Vector3d p_WGrasp = Eigen::Vector3d::Zero();
+};
+
+/// The collision-free, admissible base poses (chain root frames R in W; every map's chain
+/// roots at the same link) from which every target's hand reaches its grasp point, ranked by
+/// their smallest map manipulability over the targets, best first, at most `max_count` of them
+/// (R 2.2: a one- or two-handed grasp, "maximal manipulability without violating collision
+/// constraints"). The search centres on query.p_WGrasp (its z is ignored); a candidate's z in R
+/// is each grasp point's z in W less `root_height_m`, the height of R above W's floor.
+std::vector<BasePose> ranked_base_poses(const std::vector<GraspTarget>& targets,
+                                        const BasePoseQuery& query, double root_height_m,
+                                        int max_count);
 
 }  // namespace tandem

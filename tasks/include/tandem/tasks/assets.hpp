@@ -75,6 +75,16 @@ class AssetCache {
   /// A reachability map read by ReachabilityMap::load().
   std::shared_ptr<const ReachabilityMap> reachability_map(const std::filesystem::path& path);
 
+  /// The reachability map of chain `chain` of the robot model at `urdf`, built in memory by
+  /// build_reachability_map() from `samples` configurations drawn with a generator seeded by
+  /// `seed` around the model's neutral configuration, once per process for each (urdf, chain,
+  /// grid, samples, seed): an asset of the model, not of a run, and the same on every machine.
+  std::shared_ptr<const ReachabilityMap> reachability_map(const std::filesystem::path& urdf,
+                                                          const std::string& chain,
+                                                          const ReachabilityGrid& grid,
+                                                          std::uint64_t samples,
+                                                          std::uint64_t seed);
+
   /// Number of files actually read so far (a robot model counts once besides its URDF).
   int loads() const;
 
@@ -90,6 +100,7 @@ class AssetCache {
            std::shared_ptr<const TriangleMesh>>
       meshes_;
   std::map<std::filesystem::path, std::shared_ptr<const ReachabilityMap>> reachability_maps_;
+  std::map<std::string, std::shared_ptr<const ReachabilityMap>> built_maps_;
 };
 
 }  // namespace tandem

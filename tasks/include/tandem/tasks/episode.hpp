@@ -162,6 +162,9 @@ class EpisodeHooks {
   virtual Status after_tick(const ArmObservation& first_arm, bool recording) = 0;
   /// After the last tick of window `window` (a period or an epoch), physics stepped.
   virtual void end_window(int window) { static_cast<void>(window); }
+  /// The task is over (a state machine reached its final state): checked after each tick's
+  /// physics, ends the episode with an ok status before clock.ticks.
+  virtual bool finished() const { return false; }
 };
 
 /// Counts of a finished episode.

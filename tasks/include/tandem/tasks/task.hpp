@@ -28,6 +28,13 @@ struct TaskResult {
   std::vector<MetricSet> cycles;  ///< One entry per learning epoch or period.
   /// The few string results (a chosen grasp), metrics.json's `labels`.
   std::vector<std::pair<std::string, std::string>> labels;
+  /// The states a task's state machine went through, in order (metrics.json's `states`).
+  struct StateSpan {
+    std::string name;
+    double enter_s = 0.0;
+    double exit_s = 0.0;
+  };
+  std::vector<StateSpan> states;
   double sim_time_s = 0.0;         ///< Simulated time covered by the run.
   std::int64_t control_ticks = 0;  ///< Control ticks run.
   std::int64_t physics_steps = 0;  ///< Physics (or plant) integration steps taken.

@@ -1,0 +1,1677 @@
+// `chair-push`: ARMAR-III pushes an office chair under a table (report 2.2, Fig 2.3-2.7).
+//
+// The scene: a table (top and four legs), optional obstacles (boxes), an office chair of about
+// 12 kg (one rigid body of convex parts: star, column, seat, back and five caster spheres whose
+// low friction `chair.caster_friction` lets it slide like casters roll) and ARMAR-III on its
+// holonomic platform. The task is the report's statechart, one small class per state, each with
+// its entry, its exit and its failure conditions:
+//
+//   LocalizeChair           chair, table and obstacle poses from the scene with a vision error
+//                           (`vision.noise_m`, `vision.noise_deg`, one draw of the kVision stream);
+//   ComputeTargetRobotPose  the reachability maps of the arms (right_torso_arm, left_torso_arm)
+//                           rank collision-free base poses behind the chair for a left-, right-
+//                           or two-hand grasp of the chair's back; each candidate is checked by
+//                           IK for the hand's full pose (position and orientation); the grasp
+//                           with the best manipulability wins, two hands before one;
+//   ApproachChair           the platform follows a discrete DMP to that pose, arms held still;
+//   GraspChair              the grasping hands move to the back's top (Cartesian impedance) and
+//                           close (a weld at the contact pose) once within `grasp.tolerance_m`;
+//   PushChair               the chair's path to its place under the table (DMP x, y, yaw); one
+//                           hand: the 12-dof chain platform (3) + hip pitch/yaw (2) + arm (7) by
+//                           the weighted damped pseudo-inverse W = diag(100 I3, 10 I2, I7), closed
+//                           on the hand (gain `chair.k_k`) and, with `chair-control`, on the
+//                           chair's measured pose (gain `chair.k_c`, report Fig 2.6, null-space
+//                           velocity 0); two hands: the platform only, arms held still;
+//   Release, Done, Failed.
+//
+// Each arm has its own controller; the arm that grasps (the right one for two hands) drives the
+// platform and hip through the robot's joint servo. The plan the statechart keeps (which state,
+// which hands, where) is what both read. The chair's pose as vision measures it during the push
+// (`vision.rate_hz`, white noise of the same size) is the one chair sensor; the wrist sensors are
+// in the trace.
+//
+// Metrics: `lateral_rms_m` (chair against the desired path, across it, over the push),
+// `final_position_error_m`, `final_yaw_error_deg` (against the true target), `time_<state>_s`,
+// `min_obstacle_clearance_m` (FCL distances of the chair's parts and the platform to obstacles,
+// table legs and, for the platform, the table top), `platform_motion`, `torso_motion`,
+// `arm_motion` (sum of |dq| over the push of the measured joints, in q's units, m and rad as W
+// weighs them) and `platform_share`; label `grasp` (`left`, `right`, `both`); `states`.
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <numbers>
+#include <optional>
+#include <random>
+#include <cstdio>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "tandem/core/input_error.hpp"
+#include "tandem/engine/geometry_scene.hpp"
+#include "tandem/engine/trace_recorder.hpp"
+#include "tandem/engine/triangle_mesh.hpp"
+#include "tandem/primitives/discrete_dmp.hpp"
+#include "tandem/primitives/dmp_fit.hpp"
+#include "tandem/robots/ik.hpp"
+#include "tandem/robots/kinematics.hpp"
+#include "tandem/robots/reachability_map.hpp"
+#include "tandem/tasks/assets.hpp"
+#include "tandem/tasks/bullet_arms.hpp"
+#include "tandem/tasks/param_binding.hpp"
+#include "tandem/tasks/schema_pieces.hpp"
+#include "tandem/tasks/task.hpp"
+
+namespace tandem {
+
+namespace {
+
+enum class ChairController { kChairControl, kOpenLoop };
+const ChoiceTable<ChairController> kControllers{{"chair-control", ChairController::kChairControl},
+                                                {"open-loop", ChairController::kOpenLoop}};
+
+enum class ObstacleLayout { kNone, kLeft, kRight, kFront, kBlocked, kCustom };
+const ChoiceTable<ObstacleLayout> kLayouts{{"none", ObstacleLayout::kNone},
+                                           {"left", ObstacleLayout::kLeft},
+                                           {"right", ObstacleLayout::kRight},
+                                           {"front", ObstacleLayout::kFront},
+                                           {"blocked", ObstacleLayout::kBlocked},
+                                           {"custom", ObstacleLayout::kCustom}};
+
+enum class HandChoice { kAuto, kLeft, kRight, kBoth };
+const ChoiceTable<HandChoice> kHands{{"auto", HandChoice::kAuto},
+                                     {"left", HandChoice::kLeft},
+                                     {"right", HandChoice::kRight},
+                                     {"both", HandChoice::kBoth}};
+
+enum class PathKind { kPlanned, kStraight };
+const ChoiceTable<PathKind> kPaths{{"planned", PathKind::kPlanned},
+                                   {"straight", PathKind::kStraight}};
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+// The robot's base floats this far above the floor (the platform's joints carry it).
+constexpr double kBaseZM = 0.01;
+constexpr double kPlatformRadiusM = 0.35;  // robots/armar3/armar3.urdf
+// The chair's footprint: its casters on a circle of this radius [m] (a disc of it plus the
+// caster radius is what the planner keeps clear).
+constexpr double kCasterCircleM = 0.30;
+constexpr double kCasterRadiusM = 0.03;
+constexpr double kChairFootprintM = kCasterCircleM + kCasterRadiusM;
+// The chair's back: its rear face is this far behind the column, its top this high [m].
+constexpr double kBackRearM = 0.27;
+constexpr double kBackTopM = 0.95;
+constexpr double kBackHalfWidthM = 0.22;
+// The seat's front edge, ahead of the column [m].
+constexpr double kSeatFrontM = 0.23;
+// The table: depth along its x, width along y, top height and thickness [m].
+constexpr double kTableDepthM = 0.8;
+constexpr double kTableWidthM = 1.4;
+constexpr double kTableTopM = 0.74;
+constexpr double kTableThicknessM = 0.04;
+constexpr double kLegSizeM = 0.05;
+constexpr double kObstacleSizeM = 0.5;
+constexpr double kObstacleHeightM = 1.0;
+
+struct ChairPushConfig {
+  WorldConfig world;
+  double chair_mass_kg = 0.0;
+  double caster_friction = 0.0;
+  double chair_x_m = 0.0;
+  double chair_y_m = 0.0;
+  double chair_yaw_deg = 0.0;
+  double robot_x_m = 0.0;
+  double robot_y_m = 0.0;
+  double robot_yaw_deg = 0.0;
+  double table_x_m = 0.0;
+  double table_y_m = 0.0;
+  double table_yaw_deg = 0.0;
+  double target_depth_m = 0.0;
+  PathKind path = PathKind::kPlanned;
+  double straight_length_m = 0.0;
+  double pre_target_m = 0.0;
+  ObstacleLayout layout = ObstacleLayout::kNone;
+  double obstacle_x_m = 0.0;
+  double obstacle_y_m = 0.0;
+  HandChoice hands = HandChoice::kAuto;
+  double vision_noise_m = 0.0;
+  double vision_noise_deg = 0.0;
+  double vision_rate_hz = 0.0;
+  double k_c = 0.0;
+  double k_k = 0.0;
+  double ik_damping = 0.0;
+  double chair_speed_m_s = 0.0;
+  double base_speed_m_s = 0.0;
+  double reach_s = 0.0;
+  double settle_s = 0.0;
+  double release_s = 0.0;
+  double grasp_tolerance_m = 0.0;
+  double grasp_above_m = 0.0;
+  double clearance_margin_m = 0.0;
+  int kernels = 0;
+  int reach_samples = 0;
+  ImpedanceConfig impedance;
+  double platform_stiffness = 0.0;
+  double platform_damping = 0.0;
+  double yaw_stiffness = 0.0;
+  double yaw_damping = 0.0;
+  double hip_stiffness = 0.0;
+  double hip_damping = 0.0;
+  double hold_stiffness = 0.0;
+  double hold_damping = 0.0;
+  double goal_position_m = 0.0;
+  double goal_yaw_deg = 0.0;
+};
+
+ParamBinding<ChairPushConfig> make_binding() {
+  using C = ChairPushConfig;
+  const auto positive = ParamRange::positive();
+  const ParamRange room{-4.0, 4.0, false, false};
+  const ParamRange angle{-180.0, 180.0, false, false};
+  ParamBinding<C> b;
+  b.include(&C::world, world_binding(WorldConfig{1e-3, 10, 500.0}, true));
+  b.real("chair.mass_kg", &C::chair_mass_kg, 12.0, ParamRange::closed(2.0, 40.0), "kg",
+         "office chair mass");
+  b.real("chair.caster_friction", &C::caster_friction, 0.08, ParamRange::closed(0.0, 1.0), "",
+         "friction coefficient of the casters on the floor (sliding spheres stand for rolling "
+         "casters)");
+  b.real("chair.x_m", &C::chair_x_m, 0.3, room, "m", "chair start: column axis x in W");
+  b.real("chair.y_m", &C::chair_y_m, 0.4, room, "m", "chair start: column axis y in W");
+  b.real("chair.yaw_deg", &C::chair_yaw_deg, 20.0, angle, "deg",
+         "chair start heading (seat front along x of the chair)");
+  b.real("robot.x_m", &C::robot_x_m, -1.2, room, "m", "robot platform start x in W");
+  b.real("robot.y_m", &C::robot_y_m, -0.6, room, "m", "robot platform start y in W");
+  b.real("robot.yaw_deg", &C::robot_yaw_deg, 0.0, angle, "deg", "robot platform start heading");
+  b.real("table.x_m", &C::table_x_m, 1.9, room, "m", "table centre x in W");
+  b.real("table.y_m", &C::table_y_m, 0.0, room, "m", "table centre y in W");
+  b.real("table.yaw_deg", &C::table_yaw_deg, 0.0, angle, "deg",
+         "table heading: the chair goes in along the table's x, through its -x edge");
+  b.real("target.depth_m", &C::target_depth_m, 0.12, ParamRange::closed(0.0, 0.18), "m",
+         "the chair's column ends this far inside the table's edge (the seat's front 0.23 m "
+         "further; the back stays out up to 0.18 m)");
+  b.choice("path.kind", &C::path, kPaths, PathKind::kPlanned,
+           "planned: from where the chair is to a pre-target before the table, then straight in; "
+           "straight: the chair starts in line with its target (chair.x_m, y_m, yaw_deg are then "
+           "ignored) and goes straight in (report Fig 2.7)");
+  b.real("path.straight_length_m", &C::straight_length_m, 1.2, ParamRange::closed(0.4, 3.0), "m",
+         "straight path: distance from the chair's start to its target");
+  b.real("path.pre_target_m", &C::pre_target_m, 0.6, ParamRange::closed(0.3, 2.0), "m",
+         "planned path: the chair lines up this far before the table's edge");
+  b.choice("obstacle.layout", &C::layout, kLayouts, ObstacleLayout::kNone,
+           "obstacles around the chair's start: none; left or right (a box behind the chair's "
+           "left or right side); front (a box beside the push path); blocked (left, right and "
+           "behind: no grasp); custom (one box at obstacle.x_m, obstacle.y_m)");
+  b.real("obstacle.x_m", &C::obstacle_x_m, 0.0, room, "m", "custom obstacle centre x in W");
+  b.real("obstacle.y_m", &C::obstacle_y_m, 1.5, room, "m", "custom obstacle centre y in W");
+  b.choice("grasp.hands", &C::hands, kHands, HandChoice::kAuto,
+           "auto: both hands when feasible, else the one-hand grasp with the better "
+           "manipulability; left, right, both: only that grasp is considered");
+  b.real("vision.noise_m", &C::vision_noise_m, 0.02, ParamRange::closed(0.0, 0.2), "m",
+         "vision error (standard deviation per axis) of chair, table and obstacle positions");
+  b.real("vision.noise_deg", &C::vision_noise_deg, 2.0, ParamRange::closed(0.0, 20.0), "deg",
+         "vision error (standard deviation) of their headings");
+  b.real("vision.rate_hz", &C::vision_rate_hz, 30.0, ParamRange::closed(1.0, 1000.0), "Hz",
+         "rate of the chair's measured pose during the push");
+  b.real("chair.k_c", &C::k_c, 2.0, ParamRange::closed(0.0, 50.0), "1/s",
+         "chair position controller gain K_c (report Fig 2.6): chair-control only");
+  b.real("chair.k_k", &C::k_k, 20.0, ParamRange::closed(0.0, 500.0), "1/s",
+         "kinematic controller gain K_k (report Fig 2.6)");
+  b.real("ik.damping", &C::ik_damping, 0.02, ParamRange::closed(0.0, 1.0), "",
+         "lambda of the weighted damped pseudo-inverse");
+  b.real("chair.speed_m_s", &C::chair_speed_m_s, 0.2, ParamRange::closed(0.02, 0.6), "m/s",
+         "mean speed of the chair along its path");
+  b.real("robot.speed_m_s", &C::base_speed_m_s, 0.3, ParamRange::closed(0.05, 0.8), "m/s",
+         "mean platform speed of the approach");
+  b.real("phase.reach_s", &C::reach_s, 2.0, ParamRange::closed(0.5, 10.0), "s",
+         "the hands move from where they are to the chair's back");
+  b.real("phase.settle_s", &C::settle_s, 1.0, ParamRange::closed(0.0, 10.0), "s",
+         "after the path's time the push goes on this long (the chair comes to rest)");
+  b.real("phase.release_s", &C::release_s, 0.5, ParamRange::closed(0.0, 10.0), "s",
+         "the hands open and the robot stands still");
+  b.real("grasp.tolerance_m", &C::grasp_tolerance_m, 0.03, positive, "m",
+         "a hand closes once its TCP is this close to its grasp point");
+  b.real("grasp.above_m", &C::grasp_above_m, 0.04, ParamRange::closed(0.0, 0.2), "m",
+         "the TCP grasps this far above the back's top (the palm on its edge)");
+  b.real("plan.clearance_m", &C::clearance_margin_m, 0.05, ParamRange::closed(0.0, 0.5), "m",
+         "the planner keeps the platform and the chair this far from obstacles and the table");
+  b.integer("dmp.kernels", &C::kernels, 60, ParamRange::closed(2, 600),
+            "Gaussian kernels per DMP DOF (base approach, chair path)");
+  b.integer("reach.samples", &C::reach_samples, 200000, ParamRange::closed(1000, 10000000),
+            "configurations sampled for each arm's reachability map (an asset, seed fixed)");
+  b.include(&C::impedance, impedance_binding("impedance", {1000.0, 1000.0, 40.0, 80.0, 3.0}));
+  b.real("platform.stiffness_n_per_m", &C::platform_stiffness, 40000.0, positive, "N/m",
+         "platform x and y servo stiffness");
+  b.real("platform.damping_ns_per_m", &C::platform_damping, 4000.0, positive, "N s/m",
+         "platform x and y servo damping");
+  b.real("platform.yaw_stiffness_nm_per_rad", &C::yaw_stiffness, 8000.0, positive, "N m/rad",
+         "platform yaw servo stiffness");
+  b.real("platform.yaw_damping_nms_per_rad", &C::yaw_damping, 800.0, positive, "N m s/rad",
+         "platform yaw servo damping");
+  b.real("hip.stiffness_nm_per_rad", &C::hip_stiffness, 3000.0, positive, "N m/rad",
+         "hip pitch and yaw servo stiffness");
+  b.real("hip.damping_nms_per_rad", &C::hip_damping, 150.0, positive, "N m s/rad",
+         "hip pitch and yaw servo damping");
+  b.real("hold.stiffness_nm_per_rad", &C::hold_stiffness, 60.0, positive, "N m/rad",
+         "joint stiffness of an arm held still (gravity compensated)");
+  b.real("hold.damping_nms_per_rad", &C::hold_damping, 1.0, positive, "N m s/rad",
+         "joint damping of an arm held still (low: ARMAR-III's light wrist)");
+  b.real("goal.position_m", &C::goal_position_m, 0.05, positive, "m",
+         "goal: the chair's column ends at most this far from its target");
+  b.real("goal.yaw_deg", &C::goal_yaw_deg, 5.0, positive, "deg",
+         "goal: the chair's heading ends at most this far from the target's");
+  return b;
+}
+
+double minimum_jerk(double s) {
+  s = std::clamp(s, 0.0, 1.0);
+  return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
+}
+
+// A pose in the horizontal plane.
+struct Planar {
+  double x = 0.0;
+  double y = 0.0;
+  double yaw = 0.0;
+  Eigen::Vector2d p() const { return {x, y}; }
+  Eigen::Vector2d apply(const Eigen::Vector2d& v) const {
+    const double c = std::cos(yaw);
+    const double s = std::sin(yaw);
+    return {x + c * v.x() - s * v.y(), y + s * v.x() + c * v.y()};
+  }
+  Eigen::Vector2d inverse_apply(const Eigen::Vector2d& v) const {
+    const double c = std::cos(yaw);
+    const double s = std::sin(yaw);
+    const Eigen::Vector2d d = v - p();
+    return {c * d.x() + s * d.y(), -s * d.x() + c * d.y()};
+  }
+  Planar compose(const Planar& b) const {
+    const Eigen::Vector2d q = apply(b.p());
+    return {q.x(), q.y(), yaw + b.yaw};
+  }
+  Planar inverse() const {
+    const Eigen::Vector2d q = Planar{0.0, 0.0, -yaw}.apply(-p());
+    return {q.x(), q.y(), -yaw};
+  }
+  Eigen::Isometry3d iso(double z = 0.0) const {
+    return Eigen::Translation3d(x, y, z) * Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ());
+  }
+  static Planar of(const Eigen::Isometry3d& X) {
+    const Eigen::Vector3d ax = X.linear().col(0);
+    return {X.translation().x(), X.translation().y(), std::atan2(ax.y(), ax.x())};
+  }
+};
+
+double wrap(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
+
+// The chair as convex parts in its frame C (origin on the floor under the column, x towards the
+// seat's front), with their masses [kg] for the centre of mass.
+struct ChairPart {
+  Eigen::Vector3d centre_C;
+  Eigen::Vector3d size_m;  // box edges; a caster when size_m.x() is 0 (a sphere of kCasterRadiusM)
+  double mass_kg;
+};
+
+std::vector<ChairPart> chair_parts(double mass_kg) {
+  // Shares of the mass: casters 1/12, star 3/12, column 2/12, seat 3.5/12, back 2.5/12.
+  const double m = mass_kg / 12.0;
+  std::vector<ChairPart> parts;
+  for (int k = 0; k < 5; ++k) {
+    const double a = 2.0 * std::numbers::pi * k / 5.0 + std::numbers::pi / 5.0;
+    parts.push_back({Eigen::Vector3d(kCasterCircleM * std::cos(a), kCasterCircleM * std::sin(a),
+                                     kCasterRadiusM),
+                     Eigen::Vector3d::Zero(), 0.2 * m});
+  }
+  // The star's five arms as one flat box each, from the column out to the casters.
+  for (int k = 0; k < 5; ++k) {
+    const double a = 2.0 * std::numbers::pi * k / 5.0 + std::numbers::pi / 5.0;
+    parts.push_back({Eigen::Vector3d(0.5 * kCasterCircleM * std::cos(a),
+                                     0.5 * kCasterCircleM * std::sin(a), 0.085),
+                     Eigen::Vector3d(kCasterCircleM, 0.05, 0.03), 0.6 * m});
+  }
+  parts.push_back({Eigen::Vector3d(0.0, 0.0, 0.25), Eigen::Vector3d(0.06, 0.06, 0.3), 2.0 * m});
+  parts.push_back({Eigen::Vector3d(0.0, 0.0, 0.44), Eigen::Vector3d(0.46, 0.46, 0.07), 3.5 * m});
+  parts.push_back({Eigen::Vector3d(-kBackRearM + 0.03, 0.0, 0.5 * (0.48 + kBackTopM)),
+                   Eigen::Vector3d(0.06, 2.0 * kBackHalfWidthM, kBackTopM - 0.48), 2.5 * m});
+  return parts;
+}
+
+// Rotation of a star arm's box about z (the arms point outwards).
+double part_yaw(const ChairPart& part) {
+  return part.size_m.x() == kCasterCircleM ? std::atan2(part.centre_C.y(), part.centre_C.x())
+                                           : 0.0;
+}
+
+std::shared_ptr<TriangleMesh> box_mesh(const Eigen::Isometry3d& X, const Eigen::Vector3d& size) {
+  auto mesh = std::make_shared<TriangleMesh>();
+  mesh->source = "chair part";
+  for (int i = 0; i < 8; ++i) {
+    const Eigen::Vector3d corner(i & 1 ? 0.5 : -0.5, i & 2 ? 0.5 : -0.5, i & 4 ? 0.5 : -0.5);
+    mesh->vertices_m.push_back(X * corner.cwiseProduct(size));
+  }
+  mesh->triangles = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                     {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  return mesh;
+}
+
+// An octahedron refined once and pushed onto the sphere (32 triangles).
+std::shared_ptr<TriangleMesh> sphere_mesh(const Eigen::Vector3d& centre, double radius) {
+  auto mesh = std::make_shared<TriangleMesh>();
+  mesh->source = "chair caster";
+  const Eigen::Vector3d axes[6] = {Eigen::Vector3d::UnitX(),  -Eigen::Vector3d::UnitX(),
+                                   Eigen::Vector3d::UnitY(),  -Eigen::Vector3d::UnitY(),
+                                   Eigen::Vector3d::UnitZ(), -Eigen::Vector3d::UnitZ()};
+  const int faces[8][3] = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4},
+                           {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+  auto vertex = [&](const Eigen::Vector3d& d) {
+    mesh->vertices_m.push_back(centre + radius * d.normalized());
+    return static_cast<int>(mesh->vertices_m.size()) - 1;
+  };
+  for (const auto& f : faces) {
+    const Eigen::Vector3d a = axes[f[0]], b = axes[f[1]], c = axes[f[2]];
+    const int ia = vertex(a), ib = vertex(b), ic = vertex(c);
+    const int ab = vertex(a + b), bc = vertex(b + c), ca = vertex(c + a);
+    mesh->triangles.push_back({ia, ab, ca});
+    mesh->triangles.push_back({ab, ib, bc});
+    mesh->triangles.push_back({ca, bc, ic});
+    mesh->triangles.push_back({ab, bc, ca});
+  }
+  return mesh;
+}
+
+// The chair's parts as meshes in its body frame B (its centre of mass) and where B sits in C.
+struct ChairGeometry {
+  std::vector<std::shared_ptr<const TriangleMesh>> parts_B;
+  Eigen::Vector3d com_C = Eigen::Vector3d::Zero();
+};
+
+ChairGeometry chair_geometry(double mass_kg) {
+  const std::vector<ChairPart> parts = chair_parts(mass_kg);
+  ChairGeometry g;
+  double total = 0.0;
+  for (const ChairPart& p : parts) {
+    g.com_C += p.mass_kg * p.centre_C;
+    total += p.mass_kg;
+  }
+  g.com_C /= total;
+  for (const ChairPart& p : parts) {
+    if (p.size_m.x() == 0.0) {
+      g.parts_B.push_back(sphere_mesh(p.centre_C - g.com_C, kCasterRadiusM));
+    } else {
+      const Eigen::Isometry3d X = Eigen::Translation3d(p.centre_C - g.com_C) *
+                                  Eigen::AngleAxisd(part_yaw(p), Eigen::Vector3d::UnitZ());
+      g.parts_B.push_back(box_mesh(X, p.size_m));
+    }
+  }
+  return g;
+}
+
+// An axis-aligned obstacle box on the floor [m, in W].
+struct Obstacle {
+  Eigen::Vector2d centre;
+};
+
+std::vector<Obstacle> obstacles_for(const ChairPushConfig& c, const Planar& chair,
+                                    const Planar& target) {
+  std::vector<Obstacle> out;
+  const auto beside = [&](double back, double side) {
+    return Obstacle{chair.apply(Eigen::Vector2d(back, side))};
+  };
+  switch (c.layout) {
+    case ObstacleLayout::kNone:
+      break;
+    case ObstacleLayout::kLeft:
+      out.push_back(beside(-0.6, 0.6));
+      break;
+    case ObstacleLayout::kRight:
+      out.push_back(beside(-0.6, -0.6));
+      break;
+    case ObstacleLayout::kFront: {
+      // Beside the path's middle, off to the chair's left.
+      const Eigen::Vector2d mid = 0.5 * (chair.p() + target.p());
+      const Eigen::Vector2d along = (target.p() - chair.p()).normalized();
+      out.push_back({mid + 0.8 * Eigen::Vector2d(-along.y(), along.x())});
+      break;
+    }
+    case ObstacleLayout::kBlocked:
+      out.push_back(beside(-0.6, 0.6));
+      out.push_back(beside(-0.6, -0.6));
+      out.push_back(beside(-1.0, 0.0));
+      break;
+    case ObstacleLayout::kCustom:
+      out.push_back({Eigen::Vector2d(c.obstacle_x_m, c.obstacle_y_m)});
+      break;
+  }
+  return out;
+}
+
+// What the robot believes of the scene (LocalizeChair's output).
+struct SceneEstimate {
+  Planar chair;
+  Planar table;
+  std::vector<Obstacle> obstacles;
+};
+
+// The table's pieces in W: the top and four legs, as boxes (centre, size) for Bullet and FCL.
+struct BoxPiece {
+  Eigen::Isometry3d X_W;
+  Eigen::Vector3d size;
+  bool is_top = false;
+};
+
+std::vector<BoxPiece> table_pieces(const Planar& table) {
+  std::vector<BoxPiece> pieces;
+  pieces.push_back({table.iso(kTableTopM - 0.5 * kTableThicknessM),
+                    Eigen::Vector3d(kTableDepthM, kTableWidthM, kTableThicknessM), true});
+  const double leg_h = kTableTopM - kTableThicknessM;
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector2d local((i & 1 ? 0.5 : -0.5) * (kTableDepthM - kLegSizeM - 0.04),
+                                (i & 2 ? 0.5 : -0.5) * (kTableWidthM - kLegSizeM - 0.04));
+    const Eigen::Vector2d p = table.apply(local);
+    pieces.push_back({Planar{p.x(), p.y(), table.yaw}.iso(0.5 * leg_h),
+                      Eigen::Vector3d(kLegSizeM, kLegSizeM, leg_h), false});
+  }
+  return pieces;
+}
+
+// The chair's target: in the table's frame, `target.depth_m` inside its -x edge, facing in.
+Planar chair_target(const ChairPushConfig& c, const Planar& table) {
+  return table.compose({-0.5 * kTableDepthM + c.target_depth_m, 0.0, 0.0});
+}
+
+// Distance from p to an axis-aligned square obstacle's footprint.
+double obstacle_distance(const Eigen::Vector2d& p, const Obstacle& o) {
+  const Eigen::Vector2d half = Eigen::Vector2d::Constant(0.5 * kObstacleSizeM);
+  return ((p - o.centre).cwiseAbs() - half).cwiseMax(0.0).norm();
+}
+
+// Distance from p to the table's footprint (its top seen from above).
+double table_distance(const Eigen::Vector2d& p, const Planar& table) {
+  const Eigen::Vector2d local = table.inverse_apply(p);
+  const Eigen::Vector2d half(0.5 * kTableDepthM, 0.5 * kTableWidthM);
+  return (local.cwiseAbs() - half).cwiseMax(0.0).norm();
+}
+
+// The grasp points on the chair's back in C: the left (+y) and right top corners, the TCP
+// `grasp.above_m` above the back's top and over its middle.
+Eigen::Vector3d grasp_point_C(const ChairPushConfig& c, int arm) {
+  const double side = arm == 1 ? 1.0 : -1.0;  // arm 0: right hand, arm 1: left
+  return {-kBackRearM + 0.03, side * 0.7 * kBackHalfWidthM, kBackTopM + c.grasp_above_m};
+}
+
+const char* const kArmNames[2] = {"right", "left"};
+
+// ---------------------------------------------------------------------------------------------
+// The statechart's shared plan: what the states decided and what the controllers read.
+
+enum class StateId { kLocalize, kCompute, kApproach, kGrasp, kPush, kRelease, kDone, kFailed };
+const char* state_name(StateId s) {
+  switch (s) {
+    case StateId::kLocalize:
+      return "LocalizeChair";
+    case StateId::kCompute:
+      return "ComputeTargetRobotPose";
+    case StateId::kApproach:
+      return "ApproachChair";
+    case StateId::kGrasp:
+      return "GraspChair";
+    case StateId::kPush:
+      return "PushChair";
+    case StateId::kRelease:
+      return "Release";
+    case StateId::kDone:
+      return "Done";
+    case StateId::kFailed:
+      return "Failed";
+  }
+  return "?";
+}
+
+struct ChairPlan {
+  StateId state = StateId::kLocalize;
+  double state_enter_s = 0.0;
+  std::array<bool, 2> grasping = {false, false};  // which arms grasp (right, left)
+  int lead = 0;                                   // the arm that drives platform and hip
+  bool two_hands() const { return grasping[0] && grasping[1]; }
+  SceneEstimate estimate;
+  Planar target;      // the chair's target (from the table estimate)
+  Planar base_goal;   // the approach's end: platform pose in W
+  double approach_s = 0.0;
+  double path_s = 0.0;
+  std::array<Eigen::Isometry3d, 2> grasp_W;  // each hand's grasp pose (estimate) in W
+  double hip_pitch = 0.0;  // the hip of the IK solution that reaches the grasp
+  double hip_yaw = 0.0;
+  // The chair's pose as vision measures it during the push, and the time of that frame.
+  Planar chair_seen;
+  double seen_s = -1.0;
+  std::array<bool, 2> welded = {false, false};
+};
+
+// ---------------------------------------------------------------------------------------------
+// One arm's controller.
+
+class ChairArmController final : public ArmController {
+ public:
+  ChairArmController(const ChairPushConfig& c, const ChairPlan& plan, ChairController kind,
+                     int arm, std::shared_ptr<const RobotModel> model, double dt_s)
+      : c_(c),
+        plan_(plan),
+        kind_(kind),
+        arm_(arm),
+        dt_s_(dt_s),
+        model_(std::move(model)),
+        data_(*model_),
+        chain_(&model_->chain(arm == 0 ? "right_arm_chair" : "left_arm_chair")),
+        J_(6, chain_->num_dofs()),
+        weights_(report_ik_weights(*model_, *chain_)),
+        dq_(chain_->num_dofs()),
+        v_(6),
+        servo_q_(5),
+        servo_qdot_(5) {
+    const char* const servo[5] = {"platform_x", "platform_y", "platform_yaw", "hip_pitch",
+                                  "hip_yaw"};
+    for (int k = 0; k < 5; ++k) servo_dof_[k] = model_->dof_index(servo[k]).value;
+    X_WB_ = Eigen::Translation3d(0.0, 0.0, kBaseZM) * Eigen::Isometry3d::Identity();
+  }
+
+  // The approach DMP (platform x, y, yaw) and the chair path DMP (x, y, yaw), made before the
+  // loop by ComputeTargetRobotPose.
+  void set_plans(DiscreteDmp approach, DiscreteDmp path) {
+    approach_ = std::move(approach);
+    path_ = std::move(path);
+    approach_state_ = approach_->initial_state();
+    path_state_ = path_->initial_state();
+    approach_ws_ = approach_->make_workspace();
+    path_ws_ = path_->make_workspace();
+    zero3_ = Eigen::VectorXd::Zero(3);
+  }
+  // The robot's full start configuration (what the servo holds at the start).
+  void set_start(const Eigen::VectorXd& q0) {
+    q_d_ = q0;
+    q_hold_servo_ = q0;
+  }
+
+  void step(const ArmObservation& o, const PeerMessage* /*peer*/, ArmCommand& command) override {
+    if (o.tick == 0) q_arm_hold_ = o.q;
+    tcp_W_ = o.X_WTcp;
+    F_W_ = o.F_env_W.head<3>();
+    const bool lead = plan_.lead == arm_;
+    const bool grasps = plan_.grasping[arm_];
+    servo_qdot_.setZero();
+    const double t = o.time_s - plan_.state_enter_s;
+    if (plan_.state != last_state_) enter(plan_.state, o);
+    switch (plan_.state) {
+      case StateId::kApproach:
+        if (lead) {
+          approach_->step(*approach_state_, dt_s_, *approach_ws_, zero3_, zero3_);
+          for (int k = 0; k < 3; ++k) {
+            q_d_[servo_dof_[k]] = approach_state_->y[k];
+            servo_qdot_[k] = approach_state_->z[k] / approach_->tau_s();
+          }
+        }
+        hold_joints(o, command);
+        break;
+      case StateId::kGrasp:
+        if (lead) {
+          // The hip turns to where the IK put it, with the hand's reach.
+          const double s = minimum_jerk(t / (0.7 * c_.reach_s));
+          q_d_[servo_dof_[3]] = hip_start_[0] + s * (plan_.hip_pitch - hip_start_[0]);
+          q_d_[servo_dof_[4]] = hip_start_[1] + s * (plan_.hip_yaw - hip_start_[1]);
+        }
+        if (grasps && !plan_.welded[arm_]) {
+          // Over the back, then down onto its top, minimum jerk.
+          const Eigen::Isometry3d& goal = plan_.grasp_W[static_cast<std::size_t>(arm_)];
+          const double s = std::min(1.0, t / c_.reach_s);
+          const Eigen::Vector3d above = goal.translation() + Eigen::Vector3d(0.0, 0.0, 0.06);
+          Eigen::Vector3d p;
+          if (s < 0.7) {
+            p = reach_start_.translation() +
+                minimum_jerk(s / 0.7) * (above - reach_start_.translation());
+          } else {
+            p = above + minimum_jerk((s - 0.7) / 0.3) * (goal.translation() - above);
+          }
+          command.mode = CommandMode::kImpedance;
+          command.X_WT.translation() = p;
+          command.X_WT.linear() =
+              Eigen::Quaterniond(reach_start_.linear())
+                  .slerp(minimum_jerk(s / 0.7), Eigen::Quaterniond(goal.linear()))
+                  .toRotationMatrix();
+          command.V_WT_W.setZero();
+          c_.impedance.apply(command);
+        } else if (grasps) {
+          hold_pose(command);
+        } else {
+          hold_joints(o, command);
+        }
+        break;
+      case StateId::kPush:
+        push(o, command, lead, grasps);
+        break;
+      default:
+        if (grasps && plan_.state == StateId::kRelease) {
+          hold_pose(command);
+        } else {
+          hold_joints(o, command);
+        }
+        break;
+    }
+    last_state_ = plan_.state;
+    // The arm that drives the platform and hip sends their servo targets every tick (sized once,
+    // so nothing allocates); the other sends none.
+    if (lead) {
+      for (int k = 0; k < 5; ++k) servo_q_[k] = q_d_[servo_dof_[k]];
+      command.servo_q = servo_q_;
+      command.servo_qdot = servo_qdot_;
+    } else if (command.servo_q.size() != 0) {
+      command.servo_q.resize(0);
+      command.servo_qdot.resize(0);
+    }
+  }
+
+  // The commanded chair pose (for the trace) and the desired one.
+  const Planar& chair_command() const { return chair_cmd_; }
+  Planar chair_desired() const {
+    return path_state_ ? Planar{path_state_->y[0], path_state_->y[1], path_state_->y[2]}
+                       : Planar{};
+  }
+  Eigen::Vector2d chair_desired_velocity() const {
+    if (!path_state_) return Eigen::Vector2d::Zero();
+    return Eigen::Vector2d(path_state_->z[0], path_state_->z[1]) / path_->tau_s();
+  }
+  const Eigen::Isometry3d& tcp_W() const { return tcp_W_; }
+  const Eigen::Vector3d& F_W() const { return F_W_; }
+  const Eigen::VectorXd& q_desired() const { return q_d_; }
+
+ private:
+  void enter(StateId state, const ArmObservation& o) {
+    if (state == StateId::kGrasp) {
+      reach_start_ = o.X_WTcp;
+      hip_start_ = {q_d_[servo_dof_[3]], q_d_[servo_dof_[4]]};
+    }
+    if (state == StateId::kApproach) {
+      approach_state_->y = approach_->start();
+      approach_state_->z.setZero();
+      approach_state_->x = 1.0;
+    }
+    if (state == StateId::kPush) {
+      path_state_->y = path_->start();
+      path_state_->z.setZero();
+      path_state_->x = 1.0;
+      chair_cmd_ = {path_->start()[0], path_->start()[1], path_->start()[2]};
+      const Eigen::Isometry3d X_WC0 = chair_cmd_.iso();
+      // The hand and the platform in the chair's frame as the plan believes it (the estimate).
+      X_CH_ = X_WC0.inverse() * o.X_WTcp;
+      const Planar platform{q_d_[servo_dof_[0]], q_d_[servo_dof_[1]], q_d_[servo_dof_[2]]};
+      X_CP_ = chair_cmd_.inverse().compose(platform);
+      // The kinematic controller's configuration: the servo's targets and the arm's sensed joints.
+      for (int k = 0; k < chain_->num_dofs(); ++k) {
+        const int dof = chain_->dofs[static_cast<std::size_t>(k)].value;
+        if (k >= 5) q_d_[dof] = o.q[k - 5];
+      }
+    }
+    if (state == StateId::kRelease || state == StateId::kPush) hold_pose_W_ = o.X_WTcp;
+    q_arm_hold_ = o.q;
+  }
+
+  void hold_joints(const ArmObservation& o, ArmCommand& command) const {
+    command.mode = CommandMode::kJointTorque;
+    command.tau = c_.hold_stiffness * (q_arm_hold_ - o.q) - c_.hold_damping * o.qdot;
+  }
+  void hold_pose(ArmCommand& command) const {
+    command.mode = CommandMode::kImpedance;
+    command.X_WT = hold_pose_W_;
+    command.V_WT_W.setZero();
+    c_.impedance.apply(command);
+  }
+
+  // The chair controller (report Fig 2.6): the commanded chair pose moves with the path's
+  // velocity plus K_c times the error to the measured pose (chair-control); open-loop follows
+  // the path as planned.
+  void update_chair_command() {
+    path_->step(*path_state_, dt_s_, *path_ws_, zero3_, zero3_);
+    const Eigen::Vector3d d(path_state_->y[0], path_state_->y[1], path_state_->y[2]);
+    const Eigen::Vector3d v = Eigen::Vector3d(path_state_->z[0], path_state_->z[1],
+                                              path_state_->z[2]) /
+                              path_->tau_s();
+    Eigen::Vector3d rate = v;
+    if (kind_ == ChairController::kChairControl && plan_.seen_s >= 0.0) {
+      const Planar& m = plan_.chair_seen;
+      rate += c_.k_c * Eigen::Vector3d(d.x() - m.x, d.y() - m.y, wrap(d.z() - m.yaw));
+    }
+    if (kind_ == ChairController::kOpenLoop) {
+      chair_cmd_ = {d.x(), d.y(), d.z()};
+      chair_rate_ = v;
+    } else {
+      chair_cmd_.x += dt_s_ * rate.x();
+      chair_cmd_.y += dt_s_ * rate.y();
+      chair_cmd_.yaw += dt_s_ * rate.z();
+      chair_rate_ = rate;
+    }
+  }
+
+  void push(const ArmObservation& o, ArmCommand& command, bool lead, bool grasps) {
+    if (!lead) {
+      // Two hands: the other arm is held still; one hand: the free arm too.
+      hold_joints(o, command);
+      return;
+    }
+    update_chair_command();
+    if (plan_.two_hands()) {
+      // The platform carries the chair: its pose follows the commanded chair pose, arms still.
+      const Planar p = chair_cmd_.compose(X_CP_);
+      const Eigen::Vector2d r = p.p() - chair_cmd_.p();
+      const Eigen::Vector3d v(chair_rate_.x() - chair_rate_.z() * r.y(),
+                              chair_rate_.y() + chair_rate_.z() * r.x(), chair_rate_.z());
+      q_d_[servo_dof_[0]] = p.x;
+      q_d_[servo_dof_[1]] = p.y;
+      q_d_[servo_dof_[2]] = p.yaw;
+      servo_qdot_.head<3>() = v;
+      hold_joints(o, command);
+      return;
+    }
+    static_cast<void>(grasps);
+    // One hand: the desired hand pose from the commanded chair pose; the 12-dof chain follows it
+    // by the weighted damped pseudo-inverse, closed on the hand through K_k.
+    const Eigen::Isometry3d X_WHd = chair_cmd_.iso() * X_CH_;
+    const Eigen::Vector3d r = X_WHd.translation() - Eigen::Vector3d(chair_cmd_.x, chair_cmd_.y,
+                                                                    X_WHd.translation().z());
+    Vector6d V_d = Vector6d::Zero();
+    V_d.head<3>() = Eigen::Vector3d(chair_rate_.x() - chair_rate_.z() * r.y(),
+                                    chair_rate_.y() + chair_rate_.z() * r.x(), 0.0);
+    V_d[5] = chair_rate_.z();
+    forward_kinematics(*model_, data_, q_d_, *chain_);
+    const Eigen::Isometry3d X_WH = tip_pose_W(data_, *chain_, X_WB_);
+    v_.head<3>() = V_d.head<3>() + c_.k_k * (X_WHd.translation() - X_WH.translation());
+    v_.tail<3>() = V_d.tail<3>() + c_.k_k * rotation_error(X_WH.linear(), X_WHd.linear());
+    chain_jacobian(*model_, data_, *chain_, J_);  // B and W share their axes
+    weighted_damped_pseudo_inverse(J_, weights_, c_.ik_damping, v_, dq_);
+    for (int k = 0; k < chain_->num_dofs(); ++k) {
+      const int dof = chain_->dofs[static_cast<std::size_t>(k)].value;
+      q_d_[dof] = std::clamp(q_d_[dof] + dt_s_ * dq_[k], model_->lower_limits()[dof],
+                             model_->upper_limits()[dof]);
+    }
+    servo_qdot_ = dq_.head(5);
+    // The arm's impedance target: the chain tip at q_d; its twist is the arm dofs' own part.
+    forward_kinematics(*model_, data_, q_d_, *chain_);
+    command.mode = CommandMode::kImpedance;
+    command.X_WT = tip_pose_W(data_, *chain_, X_WB_);
+    command.V_WT_W = J_.rightCols(7) * dq_.tail(7);
+    c_.impedance.apply(command);
+  }
+
+  const ChairPushConfig& c_;
+  const ChairPlan& plan_;
+  ChairController kind_;
+  int arm_;
+  double dt_s_;
+  std::shared_ptr<const RobotModel> model_;
+  RobotData data_;
+  const KinematicChain* chain_;
+  Eigen::MatrixXd J_;
+  Eigen::VectorXd weights_;
+  Eigen::VectorXd dq_;
+  Eigen::VectorXd v_;
+  Eigen::VectorXd servo_q_;
+  Eigen::VectorXd servo_qdot_;
+  std::array<int, 5> servo_dof_{};
+  Eigen::Isometry3d X_WB_;
+  Eigen::VectorXd q_d_;
+  Eigen::VectorXd q_hold_servo_;
+  Eigen::VectorXd q_arm_hold_;
+  std::optional<DiscreteDmp> approach_;
+  std::optional<DiscreteDmp> path_;
+  std::optional<DiscreteDmpState> approach_state_;
+  std::optional<DiscreteDmpState> path_state_;
+  std::optional<DiscreteDmpWorkspace> approach_ws_;
+  std::optional<DiscreteDmpWorkspace> path_ws_;
+  Eigen::VectorXd zero3_;
+  StateId last_state_ = StateId::kLocalize;
+  Eigen::Isometry3d reach_start_ = Eigen::Isometry3d::Identity();
+  std::array<double, 2> hip_start_ = {0.0, 0.0};
+  Eigen::Isometry3d hold_pose_W_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d X_CH_ = Eigen::Isometry3d::Identity();
+  Planar X_CP_;
+  Planar chair_cmd_;
+  Eigen::Vector3d chair_rate_ = Eigen::Vector3d::Zero();
+  Eigen::Isometry3d tcp_W_ = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d F_W_ = Eigen::Vector3d::Zero();
+};
+
+// ---------------------------------------------------------------------------------------------
+// The states that run in the loop: each decides, from what the robot senses, whether to stay,
+// move on or fail.
+
+struct Transition {
+  StateId next;
+  std::string_view failure;  // set with next == kFailed
+};
+
+struct LoopContext {
+  const ChairPushConfig& c;
+  ChairPlan& plan;
+  World& world;
+  BodyHandle chair;
+  MultiBodyHandle robot;
+  std::array<GraspHandle, 2>& grasps;
+  std::array<ChairArmController*, 2> arms;
+  double t_s;        // time in the state
+  double now_s;      // episode time
+  bool collided;     // the robot or the chair touched the table or an obstacle (not intended)
+  Planar chair_true; // from the world
+  Planar platform;   // sensed platform pose
+};
+
+class ApproachChair {
+ public:
+  static Transition step(const LoopContext& x) {
+    if (x.collided) return {StateId::kFailed, "collision"};
+    const Planar& g = x.plan.base_goal;
+    const bool there = (x.platform.p() - g.p()).norm() < 0.02 &&
+                       std::abs(wrap(x.platform.yaw - g.yaw)) < 2.0 * kDegToRad;
+    if (x.t_s >= x.plan.approach_s && there) return {StateId::kGrasp, {}};
+    if (x.t_s > x.plan.approach_s + 3.0) return {StateId::kFailed, "timeout-approach"};
+    return {StateId::kApproach, {}};
+  }
+};
+
+class GraspChair {
+ public:
+  static Transition step(const LoopContext& x) {
+    if (x.collided) return {StateId::kFailed, "collision"};
+    bool all = true;
+    for (int a = 0; a < 2; ++a) {
+      if (!x.plan.grasping[a]) continue;
+      if (!x.plan.welded[a] && x.t_s >= 0.8 * x.c.reach_s &&
+          (x.arms[a]->tcp_W().translation() - x.plan.grasp_W[a].translation()).norm() <=
+              x.c.grasp_tolerance_m) {
+        x.world.engage(x.grasps[a]);
+        x.plan.welded[a] = true;
+      }
+      all = all && x.plan.welded[a];
+    }
+    if (all) return {StateId::kPush, {}};
+    if (x.t_s > x.c.reach_s + 1.0) return {StateId::kFailed, "grasp-missed"};
+    return {StateId::kGrasp, {}};
+  }
+};
+
+class PushChair {
+ public:
+  static Transition step(const LoopContext& x) {
+    if (x.collided) return {StateId::kFailed, "collision"};
+    for (int a = 0; a < 2; ++a) {
+      if (x.plan.grasping[a] && !x.world.is_held(x.grasps[a])) {
+        return {StateId::kFailed, "lost-grasp"};
+      }
+    }
+    if (x.t_s >= x.plan.path_s + x.c.settle_s) return {StateId::kRelease, {}};
+    return {StateId::kPush, {}};
+  }
+};
+
+class Release {
+ public:
+  static void enter(const LoopContext& x) {
+    for (int a = 0; a < 2; ++a) x.world.release(x.grasps[a]);
+  }
+  static Transition step(const LoopContext& x) {
+    if (x.t_s >= x.c.release_s) return {StateId::kDone, {}};
+    return {StateId::kRelease, {}};
+  }
+};
+
+// ---------------------------------------------------------------------------------------------
+
+class ChairPushHooks final : public EpisodeHooks {
+ public:
+  ChairPushHooks(TraceRecorder& trace, const ChairPushConfig& c, ChairPlan& plan,
+                 BulletArmsWorld& arms_world, std::array<ChairArmController*, 2> arms,
+                 std::array<GraspHandle, 2>& grasps, const Eigen::Vector3d& com_C, double dt_s,
+                 std::mt19937_64& vision_rng, std::vector<TaskResult::StateSpan>& states,
+                 const std::vector<Obstacle>& obstacles, const Planar& table,
+                 std::shared_ptr<const MeshBvh> chair_bvh)
+      : trace_(trace),
+        c_(c),
+        plan_(plan),
+        arms_world_(arms_world),
+        world_(arms_world.scene().world()),
+        arms_(arms),
+        grasps_(grasps),
+        com_C_(com_C),
+        dt_s_(dt_s),
+        rng_(vision_rng),
+        states_(states),
+        robot_(arms_world.scene().robot("armar")),
+        chair_(arms_world.scene().body("chair")),
+        q_(world_.multibody(robot_).num_dofs()),
+        q_prev_(world_.multibody(robot_).num_dofs()) {
+    const MultiBody& mb = world_.multibody(robot_);
+    for (const char* j : {"platform_x", "platform_y", "platform_yaw"})
+      platform_dofs_.push_back(mb.dof_index(j));
+    for (const char* j : {"hip_pitch", "hip_yaw"}) torso_dofs_.push_back(mb.dof_index(j));
+    for (int a = 0; a < 2; ++a) {
+      const std::string side = a == 0 ? "right_" : "left_";
+      for (const char* j : {"shoulder1", "shoulder2", "upperarm", "elbow", "underarm", "wrist1",
+                            "wrist2"}) {
+        const int dof = mb.dof_index(side + j);
+        if (dof >= 0) arm_dofs_[a].push_back(dof);
+      }
+    }
+    for (std::size_t i = 0; i < obstacles.size(); ++i) {
+      obstacle_bodies_.push_back(arms_world.scene().body("obstacle_" + std::to_string(i)));
+    }
+    for (int i = 0; i < 5; ++i) {
+      table_bodies_.push_back(arms_world.scene().body(i == 0 ? "table_top"
+                                                             : "table_leg_" + std::to_string(i)));
+    }
+    // FCL: the chair's parts as one mesh, the platform as a box around its cylinder, the
+    // obstacles and the table's legs and top.
+    geo_chair_ = geometry_.add_mesh("chair", std::move(chair_bvh), Eigen::Isometry3d::Identity());
+    geo_platform_ = geometry_.add_box(
+        "platform", Eigen::Vector3d(2 * kPlatformRadiusM, 2 * kPlatformRadiusM, 0.4),
+        Eigen::Isometry3d::Identity());
+    for (std::size_t i = 0; i < obstacles.size(); ++i) {
+      geo_obstacles_.push_back(geometry_.add_box(
+          "obstacle_" + std::to_string(i), Eigen::Vector3d(kObstacleSizeM, kObstacleSizeM, kObstacleHeightM),
+          Planar{obstacles[i].centre.x(), obstacles[i].centre.y(), 0.0}.iso(0.5 *
+                                                                          kObstacleHeightM)));
+    }
+    for (const BoxPiece& piece : table_pieces(table)) {
+      const int id = geometry_.add_box("table_" + std::to_string(geometry_.size()), piece.size,
+                                       piece.X_W);
+      (piece.is_top ? geo_table_top_ : geo_legs_).push_back(id);
+    }
+    col_state_ = trace.add_column("state");
+    col_chair_[0] = trace.add_column("chair_x_m");
+    col_chair_[1] = trace.add_column("chair_y_m");
+    col_chair_[2] = trace.add_column("chair_yaw_rad");
+    col_desired_[0] = trace.add_column("chair_desired_x_m");
+    col_desired_[1] = trace.add_column("chair_desired_y_m");
+    col_desired_[2] = trace.add_column("chair_desired_yaw_rad");
+    col_cmd_[0] = trace.add_column("chair_command_x_m");
+    col_cmd_[1] = trace.add_column("chair_command_y_m");
+    col_seen_[0] = trace.add_column("chair_seen_x_m");
+    col_seen_[1] = trace.add_column("chair_seen_y_m");
+    col_lateral_ = trace.add_column("lateral_error_m");
+    col_platform_[0] = trace.add_column("platform_x_m");
+    col_platform_[1] = trace.add_column("platform_y_m");
+    col_platform_[2] = trace.add_column("platform_yaw_rad");
+    col_motion_[0] = trace.add_column("platform_motion");
+    col_motion_[1] = trace.add_column("torso_motion");
+    col_motion_[2] = trace.add_column("arm_motion");
+    col_clearance_ = trace.add_column("min_clearance_m");
+    for (int a = 0; a < 2; ++a) {
+      const std::string p = kArmNames[a];
+      col_tcp_[a][0] = trace.add_column(p + "_tcp_x_m");
+      col_tcp_[a][1] = trace.add_column(p + "_tcp_y_m");
+      col_tcp_[a][2] = trace.add_column(p + "_tcp_z_m");
+      col_force_[a] = trace.add_column(p + "_wrist_force_n");
+    }
+    world_.multibody(robot_).joint_positions(q_prev_);
+  }
+
+  // LocalizeChair and ComputeTargetRobotPose ran before the loop at t = 0; the loop starts in
+  // ApproachChair.
+  void begin(StateId first) {
+    plan_.state = first;
+    plan_.state_enter_s = 0.0;
+    states_.push_back({state_name(first), 0.0, 0.0});
+  }
+
+  Status after_tick(const ArmObservation& first, bool recording) override {
+    const double now = first.time_s;
+    const Eigen::Isometry3d X_WC = world_.body_pose(chair_) * Eigen::Translation3d(-com_C_);
+    const Planar chair = Planar::of(X_WC);
+    const MultiBody& mb = world_.multibody(robot_);
+    mb.joint_positions(q_);
+    const Planar platform{q_[platform_dofs_[0]], q_[platform_dofs_[1]], q_[platform_dofs_[2]]};
+    // Vision: a measurement of the chair's pose at vision.rate_hz, white noise.
+    if (now + 1e-9 >= next_vision_s_) {
+      next_vision_s_ += 1.0 / c_.vision_rate_hz;
+      plan_.chair_seen = {chair.x + c_.vision_noise_m * gauss_(rng_),
+                          chair.y + c_.vision_noise_m * gauss_(rng_),
+                          chair.yaw + c_.vision_noise_deg * kDegToRad * gauss_(rng_)};
+      plan_.seen_s = now;
+    }
+    const bool collided = collision();
+    // Clearances (FCL) every 10 ticks: the chair and the platform to the obstacles and legs, the
+    // platform to the table's top too (the chair's seat goes under it on purpose).
+    if (tick_++ % 10 == 0) {
+      geometry_.set_pose(geo_chair_, world_.body_pose(chair_));
+      geometry_.set_pose(geo_platform_, platform.iso(kBaseZM + 0.2));
+      for (int o : geo_obstacles_) {
+        clearance_ = std::min(clearance_, geometry_.distance(geo_chair_, o).distance_m);
+        clearance_ = std::min(clearance_, geometry_.distance(geo_platform_, o).distance_m);
+      }
+      for (int l : geo_legs_) {
+        clearance_ = std::min(clearance_, geometry_.distance(geo_chair_, l).distance_m);
+        clearance_ = std::min(clearance_, geometry_.distance(geo_platform_, l).distance_m);
+      }
+      for (int t : geo_table_top_) {
+        clearance_ = std::min(clearance_, geometry_.distance(geo_platform_, t).distance_m);
+      }
+    }
+    // Joint motion of the push, per group (measured).
+    if (plan_.state == StateId::kPush) {
+      const auto add = [&](const std::vector<int>& dofs, double& sum) {
+        for (int d : dofs) sum += std::abs(q_[d] - q_prev_[d]);
+      };
+      add(platform_dofs_, motion_[0]);
+      add(torso_dofs_, motion_[1]);
+      for (int a = 0; a < 2; ++a) {
+        if (plan_.grasping[a]) add(arm_dofs_[a], motion_[2]);
+      }
+      // Lateral error: across the desired path's direction.
+      const ChairArmController& lead = *arms_[plan_.lead];
+      const Planar d = lead.chair_desired();
+      const Eigen::Vector2d v = lead.chair_desired_velocity();
+      if (v.norm() > 1e-3) normal_ = Eigen::Vector2d(-v.y(), v.x()).normalized();
+      lateral_m_ = (chair.p() - d.p()).dot(normal_);
+      lateral_.add(lateral_m_);
+    }
+    q_prev_ = q_;
+
+    LoopContext x{c_,    plan_, world_,    chair_,   robot_, grasps_, arms_,
+                  now - plan_.state_enter_s, now, collided, chair, platform};
+    Transition tr{plan_.state, {}};
+    switch (plan_.state) {
+      case StateId::kApproach:
+        tr = ApproachChair::step(x);
+        break;
+      case StateId::kGrasp:
+        tr = GraspChair::step(x);
+        break;
+      case StateId::kPush:
+        tr = PushChair::step(x);
+        break;
+      case StateId::kRelease:
+        tr = Release::step(x);
+        break;
+      default:
+        break;
+    }
+    if (recording) record(chair, platform);
+    final_chair_ = chair;
+    if (tr.next != plan_.state) {
+      states_.back().exit_s = now;
+      plan_.state = tr.next;
+      plan_.state_enter_s = now;
+      states_.push_back({state_name(tr.next), now, now});
+      if (tr.next == StateId::kRelease) Release::enter(x);
+      if (tr.next == StateId::kFailed) {
+        return Status::failed(std::string(tr.failure) + " in " + states_[states_.size() - 2].name);
+      }
+    }
+    return Status::ok();
+  }
+
+  bool finished() const override { return plan_.state == StateId::kDone; }
+
+  double lateral_rms_m() const { return lateral_.rms(); }
+  double clearance_m() const { return clearance_; }
+  const std::array<double, 3>& motion() const { return motion_; }
+  const Planar& final_chair() const { return final_chair_; }
+
+ private:
+  // A contact of the robot or the chair with an obstacle, of the robot with the table, or of the
+  // chair with a table leg (the seat under the top is the intended motion).
+  bool collision() const {
+    for (BodyHandle o : obstacle_bodies_) {
+      if (world_.contact_between(robot_, o).num_points > 0) return true;
+      if (world_.contact_between(chair_, o).num_points > 0) return true;
+    }
+    for (std::size_t i = 0; i < table_bodies_.size(); ++i) {
+      if (world_.contact_between(robot_, table_bodies_[i]).num_points > 0) return true;
+      if (i > 0 && world_.contact_between(chair_, table_bodies_[i]).num_points > 0) return true;
+    }
+    return false;
+  }
+
+  void record(const Planar& chair, const Planar& platform) {
+    const ChairArmController& lead = *arms_[plan_.lead];
+    const Planar d = lead.chair_desired();
+    trace_.set(col_state_, static_cast<double>(plan_.state));
+    trace_.set(col_chair_[0], chair.x);
+    trace_.set(col_chair_[1], chair.y);
+    trace_.set(col_chair_[2], chair.yaw);
+    trace_.set(col_desired_[0], d.x);
+    trace_.set(col_desired_[1], d.y);
+    trace_.set(col_desired_[2], d.yaw);
+    trace_.set(col_cmd_[0], lead.chair_command().x);
+    trace_.set(col_cmd_[1], lead.chair_command().y);
+    trace_.set(col_seen_[0], plan_.chair_seen.x);
+    trace_.set(col_seen_[1], plan_.chair_seen.y);
+    trace_.set(col_lateral_, lateral_m_);
+    trace_.set(col_platform_[0], platform.x);
+    trace_.set(col_platform_[1], platform.y);
+    trace_.set(col_platform_[2], platform.yaw);
+    for (int k = 0; k < 3; ++k) trace_.set(col_motion_[k], motion_[k]);
+    trace_.set(col_clearance_, clearance_);
+    for (int a = 0; a < 2; ++a) {
+      for (int k = 0; k < 3; ++k) trace_.set(col_tcp_[a][k], arms_[a]->tcp_W().translation()[k]);
+      trace_.set(col_force_[a], arms_[a]->F_W().norm());
+    }
+  }
+
+  TraceRecorder& trace_;
+  const ChairPushConfig& c_;
+  ChairPlan& plan_;
+  BulletArmsWorld& arms_world_;
+  World& world_;
+  std::array<ChairArmController*, 2> arms_;
+  std::array<GraspHandle, 2>& grasps_;
+  Eigen::Vector3d com_C_;
+  double dt_s_;
+  std::mt19937_64& rng_;
+  std::normal_distribution<double> gauss_{0.0, 1.0};
+  std::vector<TaskResult::StateSpan>& states_;
+  MultiBodyHandle robot_;
+  BodyHandle chair_;
+  std::vector<BodyHandle> obstacle_bodies_;
+  std::vector<BodyHandle> table_bodies_;
+  std::vector<int> platform_dofs_;
+  std::vector<int> torso_dofs_;
+  std::array<std::vector<int>, 2> arm_dofs_;
+  Eigen::VectorXd q_;
+  Eigen::VectorXd q_prev_;
+  std::array<double, 3> motion_ = {0.0, 0.0, 0.0};
+  GeometryScene geometry_;
+  int geo_chair_ = -1;
+  int geo_platform_ = -1;
+  std::vector<int> geo_obstacles_;
+  std::vector<int> geo_legs_;
+  std::vector<int> geo_table_top_;
+  double clearance_ = std::numeric_limits<double>::infinity();
+  long tick_ = 0;
+  double next_vision_s_ = 0.0;
+  WindowStats lateral_;
+  double lateral_m_ = 0.0;
+  Eigen::Vector2d normal_ = Eigen::Vector2d::UnitY();
+  Planar final_chair_;
+  int col_state_;
+  int col_chair_[3];
+  int col_desired_[3];
+  int col_cmd_[2];
+  int col_seen_[2];
+  int col_lateral_;
+  int col_platform_[3];
+  int col_motion_[3];
+  int col_clearance_;
+  int col_tcp_[2][3];
+  int col_force_[2];
+};
+
+// ARMAR-III's start configuration: elbows bent, hands in front (as box-carry).
+Eigen::VectorXd start_configuration(const RobotModel& model, const Planar& platform) {
+  Eigen::VectorXd q0 = model.neutral_configuration();
+  q0[model.dof_index("right_elbow").value] = -0.6;
+  q0[model.dof_index("left_elbow").value] = -0.6;
+  q0[model.dof_index("right_shoulder2").value] = 0.3;
+  q0[model.dof_index("left_shoulder2").value] = 0.3;
+  q0[model.dof_index("hip_pitch").value] = 0.1;
+  q0[model.dof_index("platform_x").value] = platform.x;
+  q0[model.dof_index("platform_y").value] = platform.y;
+  q0[model.dof_index("platform_yaw").value] = platform.yaw;
+  return q0;
+}
+
+// A min-jerk demonstration through planar waypoints, sampled every dt_s, yaw unwrapped.
+Eigen::MatrixXd planar_demo(const std::vector<Planar>& via, const std::vector<double>& times,
+                            double dt_s) {
+  const int samples = static_cast<int>(std::lround(times.back() / dt_s)) + 1;
+  Eigen::MatrixXd demo(samples, 3);
+  std::size_t seg = 1;
+  for (int i = 0; i < samples; ++i) {
+    const double t = std::min(i * dt_s, times.back());
+    while (seg + 1 < times.size() && t > times[seg]) ++seg;
+    const double span = times[seg] - times[seg - 1];
+    const double s = span > 0.0 ? minimum_jerk((t - times[seg - 1]) / span) : 1.0;
+    const Planar& a = via[seg - 1];
+    const Planar& b = via[seg];
+    demo.row(i) << a.x + s * (b.x - a.x), a.y + s * (b.y - a.y),
+        a.yaw + s * wrap(b.yaw - a.yaw);
+  }
+  return demo;
+}
+
+class ChairPushTask final : public Task {
+ public:
+  ChairPushTask() : binding_(make_binding()) {
+    description_.name = "chair-push";
+    description_.description =
+        "ARMAR-III pushes an office chair under a table: the report's statechart, a grasp and "
+        "base pose from reachability maps, the 12-dof weighted IK and the chair controller "
+        "(report 2.2)";
+    for (const auto& [name, value] : kControllers) description_.controllers.push_back(name);
+    description_.params = binding_.specs();
+  }
+  const TaskDescription& describe() const override { return description_; }
+
+  TaskResult run(const ParamSet& params, std::string_view controller,
+                 TaskContext& context) const override {
+    const ChairPushConfig c = binding_.read(params);
+    const ChairController kind = choice_value(kControllers, controller);
+    EpisodeClock clock = c.world.clock();
+    const double dt_s = clock.control_dt_s();
+    const std::shared_ptr<const RobotModel> model =
+        context.assets->robot_model("robots/armar3/armar3.urdf");
+
+    // The true scene.
+    const Planar table{c.table_x_m, c.table_y_m, c.table_yaw_deg * kDegToRad};
+    const Planar target_true = chair_target(c, table);
+    Planar chair0{c.chair_x_m, c.chair_y_m, c.chair_yaw_deg * kDegToRad};
+    if (c.path == PathKind::kStraight) chair0 = target_true.compose({-c.straight_length_m, 0.0, 0.0});
+    const std::vector<Obstacle> obstacles = obstacles_for(c, chair0, target_true);
+    const Planar robot0{c.robot_x_m, c.robot_y_m, c.robot_yaw_deg * kDegToRad};
+    check_scene(c, table, chair0, robot0, obstacles);
+
+    TaskResult result;
+    result.plant = Plant::kBullet;
+    ChairPlan plan;
+    // LocalizeChair: one vision draw of every pose.
+    std::mt19937_64& vision = context.streams[RngStream::kVision];
+    std::normal_distribution<double> gauss(0.0, 1.0);
+    const auto seen = [&](const Planar& p) {
+      const double ex = c.vision_noise_m * gauss(vision);
+      const double ey = c.vision_noise_m * gauss(vision);
+      const double eyaw = c.vision_noise_deg * kDegToRad * gauss(vision);
+      return Planar{p.x + ex, p.y + ey, p.yaw + eyaw};
+    };
+    plan.estimate.chair = seen(chair0);
+    plan.estimate.table = seen(table);
+    for (const Obstacle& o : obstacles) {
+      const Planar e = seen({o.centre.x(), o.centre.y(), 0.0});
+      plan.estimate.obstacles.push_back({e.p()});
+    }
+    result.states.push_back({state_name(StateId::kLocalize), 0.0, 0.0});
+    plan.target = chair_target(c, plan.estimate.table);
+
+    // ComputeTargetRobotPose.
+    result.states.push_back({state_name(StateId::kCompute), 0.0, 0.0});
+    const Eigen::VectorXd q0 = start_configuration(*model, robot0);
+    const std::string failure = compute_target_pose(c, *model, q0, plan, context);
+    if (!failure.empty()) {
+      result.states.push_back({state_name(StateId::kFailed), 0.0, 0.0});
+      result.status = Status::failed(failure);
+      result.metrics = empty_metrics();
+      result.labels.push_back({"grasp", "none"});
+      return result;
+    }
+    result.labels.push_back(
+        {"grasp", plan.two_hands() ? "both" : (plan.grasping[0] ? "right" : "left")});
+
+    // The DMPs: the base's approach and the chair's path.
+    DiscreteDmpParams dmp_params;
+    dmp_params.kernels = c.kernels;
+    dmp_params.amplitude_scaling = false;
+    const double approach_len = (plan.base_goal.p() - robot0.p()).norm();
+    plan.approach_s = std::max({1.5, approach_len / c.base_speed_m_s,
+                                std::abs(wrap(plan.base_goal.yaw - robot0.yaw)) / 0.5});
+    const Planar goal_unwrapped{plan.base_goal.x, plan.base_goal.y,
+                                robot0.yaw + wrap(plan.base_goal.yaw - robot0.yaw)};
+    DiscreteDmp approach =
+        fit_discrete_dmp(dmp_params,
+                         planar_demo({robot0, goal_unwrapped}, {0.0, plan.approach_s}, dt_s), dt_s)
+            .dmp;
+    std::vector<Planar> via = {plan.estimate.chair};
+    if (c.path == PathKind::kPlanned) {
+      via.push_back(plan.target.compose({-c.target_depth_m - c.pre_target_m, 0.0, 0.0}));
+    }
+    via.push_back(plan.target);
+    std::vector<double> times = {0.0};
+    for (std::size_t i = 1; i < via.size(); ++i) {
+      const double len = (via[i].p() - via[i - 1].p()).norm();
+      times.push_back(times.back() +
+                      std::max({1.0, 1.875 * len / c.chair_speed_m_s,
+                                std::abs(wrap(via[i].yaw - via[i - 1].yaw)) / 0.4}));
+    }
+    plan.path_s = times.back();
+    const Eigen::MatrixXd path_demo = planar_demo(via, times, dt_s);
+    check_path(c, plan, path_demo);
+    DiscreteDmp path = fit_discrete_dmp(dmp_params, path_demo, dt_s).dmp;
+
+    // The world.
+    const ChairGeometry geometry = chair_geometry(c.chair_mass_kg);
+    BulletArmsWorld arms_world(build_scene(scene_spec(c, table, chair0, obstacles, geometry),
+                                           *context.assets),
+                               arm_specs(c), JointHold{c.hip_stiffness, c.hip_damping});
+    arms_world.set_robot_configuration(0, q0);
+    World& w = arms_world.scene().world();
+    const MultiBodyHandle robot = arms_world.scene().robot("armar");
+    const BodyHandle chair_body = arms_world.scene().body("chair");
+    std::array<GraspHandle, 2> grasps;
+    for (int a = 0; a < 2; ++a) {
+      const int hand = w.multibody(robot).link_index(a == 0 ? "right_hand" : "left_hand");
+      grasps[static_cast<std::size_t>(a)] = w.prepare_grasp(robot, hand, chair_body);
+    }
+    std::array<std::unique_ptr<ChairArmController>, 2> controllers;
+    for (int a = 0; a < 2; ++a) {
+      controllers[a] = std::make_unique<ChairArmController>(c, plan, kind, a, model, dt_s);
+      controllers[a]->set_plans(approach, path);
+      controllers[a]->set_start(q0);
+    }
+    std::array<ChairArmController*, 2> arm_ptrs = {controllers[0].get(), controllers[1].get()};
+    TriangleMesh merged;
+    for (const auto& part : geometry.parts_B) {
+      const int offset = static_cast<int>(merged.vertices_m.size());
+      merged.vertices_m.insert(merged.vertices_m.end(), part->vertices_m.begin(),
+                               part->vertices_m.end());
+      for (const auto& t : part->triangles) {
+        merged.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+      }
+    }
+    ChairPushHooks hooks(context.trace, c, plan, arms_world, arm_ptrs, grasps, geometry.com_C,
+                         dt_s, vision, result.states, obstacles, table, make_mesh_bvh(merged));
+    hooks.begin(StateId::kApproach);
+    // The budget: every state's timeout.
+    clock.ticks = clock.ticks_in(plan.approach_s + 3.0 + c.reach_s + 1.0 + plan.path_s +
+                                 c.settle_s + c.release_s + 1.0);
+    ArmController* const arm_controllers[] = {controllers[0].get(), controllers[1].get()};
+    const EpisodeStats stats =
+        run_episode(clock, arms_world, arm_controllers, PeerChannelParams{},
+                    PeerTopology::none(2), hooks, context);
+    result.take(stats);
+    if (!result.states.empty()) result.states.back().exit_s = stats.sim_time_s;
+
+    MetricSet& m = result.metrics;
+    const Planar& chair_end = hooks.final_chair();
+    m.set("final_position_error_m", (chair_end.p() - target_true.p()).norm());
+    m.set("final_yaw_error_deg", std::abs(wrap(chair_end.yaw - target_true.yaw)) / kDegToRad);
+    m.set("lateral_rms_m", hooks.lateral_rms_m());
+    m.set("min_obstacle_clearance_m",
+          std::isfinite(hooks.clearance_m()) ? hooks.clearance_m() : 10.0);
+    const auto& motion = hooks.motion();
+    m.set("platform_motion", motion[0]);
+    m.set("torso_motion", motion[1]);
+    m.set("arm_motion", motion[2]);
+    const double total = motion[0] + motion[1] + motion[2];
+    m.set("platform_share", total > 0.0 ? motion[0] / total : 0.0);
+    for (StateId s : {StateId::kApproach, StateId::kGrasp, StateId::kPush, StateId::kRelease}) {
+      double time = 0.0;
+      for (const auto& span : result.states) {
+        if (span.name == state_name(s)) time += span.exit_s - span.enter_s;
+      }
+      m.set(std::string("time_") + state_name(s) + "_s", time);
+    }
+    m.set("done", plan.state == StateId::kDone ? 1.0 : 0.0);
+    if (result.status.is_ok() && plan.state != StateId::kDone) {
+      result.status = Status::failed("timeout in " + std::string(state_name(plan.state)));
+    }
+    if (result.status.is_ok()) {
+      result.status =
+          check_goals(m, {{"final_position_error_m", c.goal_position_m, "goal.position_m"},
+                          {"final_yaw_error_deg", c.goal_yaw_deg, "goal.yaw_deg"},
+                          {"min_obstacle_clearance_m", 0.0, "plan.clearance_m", false}});
+    }
+    return result;
+  }
+
+ private:
+  static MetricSet empty_metrics() {
+    MetricSet m;
+    for (const char* name : {"final_position_error_m", "final_yaw_error_deg", "lateral_rms_m",
+                             "min_obstacle_clearance_m", "platform_motion", "torso_motion",
+                             "arm_motion", "platform_share"}) {
+      m.set(name, 0.0);
+    }
+    m.set("done", 0.0);
+    return m;
+  }
+
+  // ComputeTargetRobotPose: the grasp and the base pose, or the failure's reason.
+  static std::string compute_target_pose(const ChairPushConfig& c, const RobotModel& model,
+                                         const Eigen::VectorXd& q0, ChairPlan& plan,
+                                         TaskContext& context) {
+    const Planar& chair = plan.estimate.chair;
+    ReachabilityGrid grid;
+    grid.min_corner_m = Eigen::Vector3d(-0.4, -1.2, 0.3);
+    grid.cell_size_m = 0.05;
+    grid.cells = Eigen::Vector3i(32, 48, 28);
+    std::array<std::shared_ptr<const ReachabilityMap>, 2> maps;
+    for (int a = 0; a < 2; ++a) {
+      maps[a] = context.assets->reachability_map(
+          "robots/armar3/armar3.urdf", a == 0 ? "right_torso_arm" : "left_torso_arm", grid,
+          static_cast<std::uint64_t>(c.reach_samples), 20121 + static_cast<std::uint64_t>(a));
+    }
+    // The hand's orientation at the grasp: as at the start relative to the platform, turned to
+    // face along the chair's x.
+    RobotData data(model);
+    Eigen::VectorXd q_rest = q0;
+    for (const char* j : {"platform_x", "platform_y", "platform_yaw"})
+      q_rest[model.dof_index(j).value] = 0.0;
+    forward_kinematics(model, data, q_rest);
+    std::array<Eigen::Matrix3d, 2> R_PH;
+    for (int a = 0; a < 2; ++a) {
+      R_PH[a] = tip_pose_W(data, model.chain(a == 0 ? "right_arm" : "left_arm"),
+                           Eigen::Isometry3d::Identity())
+                    .linear();
+    }
+    BasePoseQuery query;
+    query.p_WGrasp = Eigen::Vector3d(chair.x, chair.y, 0.0);
+    query.search_radius_m = 1.4;
+    query.xy_step_m = 0.05;
+    query.yaw_steps = 36;
+    query.footprint_radius_m = kPlatformRadiusM + c.clearance_margin_m;
+    for (const Obstacle& o : plan.estimate.obstacles) {
+      const Eigen::Vector2d half = Eigen::Vector2d::Constant(0.5 * kObstacleSizeM);
+      query.obstacles.push_back({o.centre - half, o.centre + half});
+    }
+    // Behind the chair's back, far enough that the platform stays clear of the table when the
+    // chair is in place, clear of the chair, facing within 60 degrees of its push direction.
+    const double behind_m = -(kBackRearM + 0.05);
+    const double min_back_m = c.target_depth_m + kPlatformRadiusM + c.clearance_margin_m + 0.05;
+    query.admissible = [&](double x, double y, double yaw) {
+      const Eigen::Vector2d local = chair.inverse_apply(Eigen::Vector2d(x, y));
+      if (local.x() > behind_m - kPlatformRadiusM + 0.1) return false;
+      if (local.x() > -min_back_m) return false;
+      if (local.norm() < kChairFootprintM + kPlatformRadiusM + c.clearance_margin_m) return false;
+      const bool ok = std::abs(wrap(yaw - chair.yaw)) <= 60.0 * kDegToRad;
+      return ok;
+    };
+    struct Option {
+      std::array<bool, 2> hands;
+      const char* name;
+    };
+    std::vector<Option> options;
+    if (c.hands == HandChoice::kAuto || c.hands == HandChoice::kBoth)
+      options.push_back({{true, true}, "both"});
+    if (c.hands == HandChoice::kAuto || c.hands == HandChoice::kRight)
+      options.push_back({{true, false}, "right"});
+    if (c.hands == HandChoice::kAuto || c.hands == HandChoice::kLeft)
+      options.push_back({{false, true}, "left"});
+    const double root_z = kBaseZM;
+    double best_m = 0.0;
+    bool found = false;
+    for (const Option& option : options) {
+      std::vector<GraspTarget> targets;
+      std::array<Eigen::Isometry3d, 2> grasp_W;
+      for (int a = 0; a < 2; ++a) {
+        const Eigen::Vector3d g_C = grasp_point_C(c, a);
+        const Eigen::Vector2d g = chair.apply(g_C.head<2>());
+        grasp_W[a].setIdentity();
+        grasp_W[a].translation() = Eigen::Vector3d(g.x(), g.y(), g_C.z());
+        grasp_W[a].linear() =
+            Eigen::AngleAxisd(chair.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_PH[a];
+        if (option.hands[a]) targets.push_back({maps[a].get(), grasp_W[a].translation()});
+      }
+      const std::vector<BasePose> ranked = ranked_base_poses(targets, query, root_z, 40);
+      // The first candidate whose hands' full poses (position and orientation) IK reaches with
+      // the torso and arm (right_torso_arm / left_torso_arm).
+      for (const BasePose& pose : ranked) {
+        if (pose.manipulability <= best_m) break;
+        Eigen::VectorXd q_grasp;
+        if (!ik_reaches(model, q0, option.hands, grasp_W, pose, q_grasp)) continue;
+        plan.hip_pitch = q_grasp[model.dof_index("hip_pitch").value];
+        plan.hip_yaw = q_grasp[model.dof_index("hip_yaw").value];
+        plan.grasping = option.hands;
+        plan.lead = option.hands[0] ? 0 : 1;
+        plan.base_goal = {pose.x_m, pose.y_m, pose.yaw_rad};
+        plan.grasp_W = grasp_W;
+        best_m = pose.manipulability;
+        found = true;
+        break;
+      }
+      // Two hands are firmer than one: taken whenever feasible.
+      if (found && option.hands[0] && option.hands[1]) break;
+    }
+    if (!found) return "no-feasible-grasp";
+    return {};
+  }
+
+  static bool ik_reaches(const RobotModel& model, const Eigen::VectorXd& q0,
+                         const std::array<bool, 2>& hands,
+                         const std::array<Eigen::Isometry3d, 2>& grasp_W, const BasePose& pose,
+                         Eigen::VectorXd& q) {
+    RobotData data(model);
+    q = q0;
+    q[model.dof_index("platform_x").value] = pose.x_m;
+    q[model.dof_index("platform_y").value] = pose.y_m;
+    q[model.dof_index("platform_yaw").value] = pose.yaw_rad;
+    const Eigen::Isometry3d X_WB(Eigen::Translation3d(0.0, 0.0, kBaseZM));
+    IkParams params;
+    params.max_iterations = 200;
+    params.position_tolerance_m = 5e-3;
+    params.orientation_tolerance_rad = 3.0 * kDegToRad;
+    for (int a = 0; a < 2; ++a) {
+      if (!hands[a]) continue;
+      const KinematicChain& chain = model.chain(a == 0 ? "right_torso_arm" : "left_torso_arm");
+      // Two hands share the hip: the second arm's IK starts from the first's solution and may
+      // move only its own arm.
+      if (a == 1 && hands[0]) {
+        params.weights = Eigen::VectorXd::Ones(chain.num_dofs());
+        params.weights.head(2).setConstant(1e9);
+      } else {
+        params.weights.resize(0);
+      }
+      if (solve_ik(model, data, chain, X_WB.inverse() * grasp_W[a], params, q).status !=
+          IkStatus::kConverged) {
+        return false;
+      }
+    }
+    return true;
+  }
+
+  // Refuses, before anything is built, a scene that cannot be set up: the chair, the robot or an
+  // obstacle overlapping the table or each other.
+  static void check_scene(const ChairPushConfig& c, const Planar& table, const Planar& chair,
+                          const Planar& robot, const std::vector<Obstacle>& obstacles) {
+    const auto refuse = [](const std::string& what) { throw InputError(what); };
+    if (table_distance(chair.p(), table) < kChairFootprintM + 0.05) {
+      refuse("chair.x_m, chair.y_m: the chair's start (" + format_double(chair.x) + ", " +
+             format_double(chair.y) + ") m overlaps the table (table.x_m, table.y_m)");
+    }
+    if (table_distance(robot.p(), table) < kPlatformRadiusM + 0.05) {
+      refuse("robot.x_m, robot.y_m: the robot's start overlaps the table");
+    }
+    if ((robot.p() - chair.p()).norm() < kPlatformRadiusM + kChairFootprintM + 0.05) {
+      refuse("robot.x_m, robot.y_m: the robot's start overlaps the chair (at least " +
+             format_double(kPlatformRadiusM + kChairFootprintM + 0.05) + " m between them)");
+    }
+    for (const Obstacle& o : obstacles) {
+      if (obstacle_distance(chair.p(), o) < kChairFootprintM ||
+          obstacle_distance(robot.p(), o) < kPlatformRadiusM ||
+          table_distance(o.centre, table) < 0.5 * kObstacleSizeM) {
+        refuse("obstacle.layout " + choice_name(kLayouts, c.layout) + ": an obstacle at (" +
+               format_double(o.centre.x()) + ", " + format_double(o.centre.y()) +
+               ") m overlaps the chair, the robot or the table");
+      }
+    }
+    for (const double v : {chair.x, chair.y, robot.x, robot.y}) {
+      if (std::abs(v) > 4.0) refuse("chair or robot start outside the room (+-4 m)");
+    }
+  }
+
+  // The chair's path must keep the chair clear of the obstacles (and the pushing robot behind
+  // it too): a path that is not collision-free is refused as a failure before the loop.
+  static void check_path(const ChairPushConfig& c, const ChairPlan& plan,
+                         const Eigen::MatrixXd& demo) {
+    const Planar platform_C = plan.estimate.chair.inverse().compose(plan.base_goal);
+    for (Eigen::Index i = 0; i < demo.rows(); i += 10) {
+      const Planar chair{demo(i, 0), demo(i, 1), demo(i, 2)};
+      const Planar robot = chair.compose(platform_C);
+      for (const Obstacle& o : plan.estimate.obstacles) {
+        if (obstacle_distance(chair.p(), o) < kChairFootprintM + 0.5 * c.clearance_margin_m ||
+            obstacle_distance(robot.p(), o) < kPlatformRadiusM + 0.5 * c.clearance_margin_m) {
+          throw InputError(
+              "obstacle.layout " + choice_name(kLayouts, c.layout) +
+              ": the chair's path to the table passes an obstacle; the task plans a straight "
+              "path and no detour (move the obstacle or the chair)");
+        }
+      }
+      if (table_distance(robot.p(), plan.estimate.table) < kPlatformRadiusM) {
+        throw InputError(
+            "the pushing robot would drive into the table (target.depth_m too deep for "
+            "the base pose)");
+      }
+    }
+  }
+
+  static std::vector<ArmSpec> arm_specs(const ChairPushConfig& c) {
+    std::vector<ArmSpec> specs;
+    for (int a = 0; a < 2; ++a) {
+      ArmSpec arm{"armar", a == 0 ? "right_arm" : "left_arm",
+                  a == 0 ? "right_wrist" : "left_wrist"};
+      arm.servo_dofs = {{"platform_x", c.platform_stiffness, c.platform_damping},
+                        {"platform_y", c.platform_stiffness, c.platform_damping},
+                        {"platform_yaw", c.yaw_stiffness, c.yaw_damping},
+                        {"hip_pitch", c.hip_stiffness, c.hip_damping},
+                        {"hip_yaw", c.hip_stiffness, c.hip_damping}};
+      specs.push_back(std::move(arm));
+    }
+    return specs;
+  }
+
+  static SceneSpec scene_spec(const ChairPushConfig& c, const Planar& table, const Planar& chair,
+                              const std::vector<Obstacle>& obstacles,
+                              const ChairGeometry& geometry) {
+    SceneSpec spec;
+    spec.world.step_s = c.world.physics_dt_s;
+    spec.world.solver_iterations = c.world.solver_iterations;
+    spec.ground_material.friction = 1.0;
+    spec.robots.push_back({"armar",
+                           "robots/armar3/armar3.urdf",
+                           Eigen::Isometry3d(Eigen::Translation3d(0.0, 0.0, kBaseZM)),
+                           true,
+                           {}});
+    spec.sensors.push_back({"right_wrist", "armar", "right_hand"});
+    spec.sensors.push_back({"left_wrist", "armar", "left_hand"});
+    int leg = 0;
+    for (const BoxPiece& piece : table_pieces(table)) {
+      BodySpec b;
+      b.name = piece.is_top ? "table_top" : "table_leg_" + std::to_string(++leg);
+      b.size_m = piece.size;
+      b.mass_kg = 0.0;
+      b.X_WB = piece.X_W;
+      spec.bodies.push_back(b);
+    }
+    for (std::size_t i = 0; i < obstacles.size(); ++i) {
+      BodySpec b;
+      b.name = "obstacle_" + std::to_string(i);
+      b.size_m = Eigen::Vector3d(kObstacleSizeM, kObstacleSizeM, kObstacleHeightM);
+      b.mass_kg = 0.0;
+      b.X_WB = Planar{obstacles[i].centre.x(), obstacles[i].centre.y(), 0.0}.iso(
+          0.5 * kObstacleHeightM);
+      spec.bodies.push_back(b);
+    }
+    BodySpec chair_spec;
+    chair_spec.name = "chair";
+    chair_spec.shape = BodyShape::kMesh;
+    chair_spec.mesh_parts = geometry.parts_B;
+    chair_spec.mass_kg = c.chair_mass_kg;
+    chair_spec.X_WB = chair.iso() * Eigen::Translation3d(geometry.com_C);
+    // Bullet multiplies the two bodies' friction coefficients: the floor's is 1.
+    chair_spec.material.friction = c.caster_friction;
+    spec.bodies.push_back(chair_spec);
+    return spec;
+  }
+
+  ParamBinding<ChairPushConfig> binding_;
+  TaskDescription description_;
+};
+
+}  // namespace
+
+std::unique_ptr<Task> make_chair_push_task() { return std::make_unique<ChairPushTask>(); }
+
+}  // namespace tandem
