@@ -130,7 +130,7 @@ std::string type_text(const ParamSpec& spec) {
     case ParamType::kDouble:
       return "real " + spec.range.to_string();
     case ParamType::kFile:
-      return "file";
+      return spec.optional ? "file or \"\" (none)" : "file";
     case ParamType::kChoice: {
       std::string text;
       for (const auto& c : spec.choices) text += (text.empty() ? "" : "|") + c;

@@ -81,6 +81,12 @@ ParamSpec ParamSpec::file(std::string name, std::string default_value, std::stri
   return spec;
 }
 
+ParamSpec ParamSpec::optional_file(std::string name, std::string description) {
+  ParamSpec spec = file(std::move(name), "", std::move(description));
+  spec.optional = true;
+  return spec;
+}
+
 ParamSpec ParamSpec::choice(std::string name, std::string default_value,
                             std::vector<std::string> choices, std::string description) {
   ParamSpec spec;
@@ -157,6 +163,7 @@ std::string ParamSpec::check(const ParamValue& value) const {
         return quoted + " expects " + std::string(param_type_phrase(type)) + ", got " +
                param_value_text(value);
       }
+      if (text->empty() && optional) return {};
       if (text->empty() || text->find('\0') != std::string::npos) {
         return quoted + " expects a file name, got \"" + *text + "\"";
       }

@@ -115,6 +115,19 @@ TEST(Scenario, MissingFileIsAnInputError) {
             "no/such/file.toml: cannot open scenario file");
 }
 
+// A required file parameter refuses "", an optional one takes it (no file) and any name.
+TEST(Scenario, OptionalFileTakesTheEmptyName) {
+  TaskDescription task = demo_task();
+  task.params.push_back(ParamSpec::file("robot.urdf", "robots/lwr/lwr.urdf", "urdf"));
+  task.params.push_back(ParamSpec::optional_file("dmp.from", "start DMP"));
+  EXPECT_EQ(resolve_params(task, {}).file("dmp.from"), "");
+  EXPECT_EQ(resolve_params(task, {parse_set_argument("dmp.from=a.json")}).file("dmp.from"),
+            "a.json");
+  EXPECT_EQ(resolve_params(task, {parse_set_argument("dmp.from=")}).file("dmp.from"), "");
+  EXPECT_EQ(message_of([&] { resolve_params(task, {parse_set_argument("robot.urdf=")}); }),
+            "--set robot.urdf=: 'robot.urdf' expects a file name, got \"\"");
+}
+
 TEST(ParamRange, IntervalNotation) {
   EXPECT_EQ((ParamRange{0.0, 1.0, true, false}).to_string(), "(0, 1]");
   EXPECT_EQ(ParamRange::non_negative().to_string(), "[0, inf)");

@@ -12,7 +12,8 @@ namespace tandem {
 /// Type of a task parameter. Strings exist only at the edges: a `kChoice` parameter is one of a
 /// fixed list of names that the task maps to its own enum once, before the run; a `kFile`
 /// parameter names an asset file (a URDF, a mesh), relative to the data folder or absolute,
-/// loaded through the AssetCache when the run builds its scene.
+/// loaded through the AssetCache when the run builds its scene. An optional `kFile` parameter
+/// (ParamSpec::optional) also takes "", meaning no file.
 enum class ParamType { kBool, kInt, kDouble, kChoice, kFile };
 
 /// A typed parameter value: bool, integer, real number or choice name.
@@ -47,6 +48,7 @@ struct ParamSpec {
   ParamValue default_value = 0.0;
   ParamRange range;                  ///< For kInt and kDouble.
   std::vector<std::string> choices;  ///< For kChoice.
+  bool optional = false;             ///< For kFile: "" (no file) is allowed.
   std::string unit;                  ///< SI unit ("m", "N/m", "Hz"), empty if dimensionless.
   std::string description;
 
@@ -56,6 +58,8 @@ struct ParamSpec {
                            std::string description);
   static ParamSpec flag(std::string name, bool default_value, std::string description);
   static ParamSpec file(std::string name, std::string default_value, std::string description);
+  /// A kFile parameter that may be "" (no file), its default.
+  static ParamSpec optional_file(std::string name, std::string description);
   static ParamSpec choice(std::string name, std::string default_value,
                           std::vector<std::string> choices, std::string description);
 

@@ -97,6 +97,14 @@ class ParamBinding {
     return *this;
   }
 
+  /// An optional file name (ParamSpec::optional_file), read into a path; "" gives an empty path.
+  ParamBinding& optional_file(std::string name, std::filesystem::path Config::*field,
+                              std::string description) {
+    add(ParamSpec::optional_file(name, std::move(description)),
+        [name, field](const ParamSet& p, Config& c) { c.*field = p.file(name); });
+    return *this;
+  }
+
   template <class Enum>
   ParamBinding& choice(std::string name, Enum Config::*field, const ChoiceTable<Enum>& table,
                        Enum default_value, std::string description) {
