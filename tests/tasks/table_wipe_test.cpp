@@ -4,11 +4,15 @@
 // the force from its wrist sensor.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <string>
 #include <vector>
 
+#include "input_error_message.hpp"
 #include "tandem/engine/trace_recorder.hpp"
+#include "tandem/tasks/dmp_file.hpp"
 #include "tandem/tasks/runner.hpp"
 #include "tandem/tasks/scenario.hpp"
 #include "tandem/tasks/task_registry.hpp"
@@ -117,6 +121,82 @@ TEST(TableWipe, SameSeedSameTrace) {
   const RunOutcome c = run_wipe("diff", short_run, 8);
   EXPECT_EQ(a.trace.to_csv(), b.trace.to_csv());
   EXPECT_NE(a.trace.to_csv(), c.trace.to_csv());
+}
+
+// Transfer (report 2.1): the path the LWR learned and adapted with Diff (dmp.save) is replayed on
+// ARMAR-III's right arm (dmp.from), whose table stands elsewhere in the world, at another height
+// and under a tilted hand: the pad is on the table at least 95 % of each of the first three
+// periods (measured 100 % in each, at every setting here), with Direct and velocity-resolved
+// adaptation, flat at 8 cm (the default), 5 and 12 cm below the start, and tilted by 10 degrees.
+// ARMAR's light wrist needs a 500 Hz control rate (at 100 Hz it chatters at 50 Hz in contact);
+// Diff's default gain diverges on ARMAR (not tested).
+TEST(TableWipe, APathLearnedOnTheLwrIsReplayedOnArmar) {
+  const std::string saved = ::testing::TempDir() + "table_wipe_transfer.json";
+  const RunOutcome lwr = run_wipe("diff", {{"dmp.save", saved}});
+  ASSERT_TRUE(lwr.result.status.is_ok()) << describe(lwr);
+  // The file holds the adapted DMP, not the fitted one: its height weights moved the path down
+  // onto the table, relative to the table's centre.
+  const DmpFile file = read_dmp_file(saved);
+  EXPECT_EQ(file.columns, (std::vector<std::string>{"x_table_m", "z_table_m"}));
+  ASSERT_TRUE(file.periodic_initial.has_value());
+  EXPECT_LT(std::abs(file.periodic_initial->y[1]), 0.01);  // wiping began at the table's height
+  for (const auto& set : std::vector<std::map<std::string, std::string>>{
+           {{"controller", "direct"}},
+           {{"controller", "direct"}, {"table.below_m", "0.05"}},
+           {{"controller", "direct"}, {"table.below_m", "0.12"}},
+           {{"controller", "direct"}, {"surface.shape", "tilted"}},
+           {{"controller", "velocity-resolved"}}}) {
+    std::map<std::string, std::string> s = set;
+    const std::string controller = s.at("controller");
+    s.erase("controller");
+    s["robot"] = "armar3";
+    s["control.rate_hz"] = "500";
+    s["periods"] = "3";
+    s["dmp.from"] = saved;
+    const RunOutcome armar = run_wipe(controller, s);
+    SCOPED_TRACE(controller + (set.size() > 1 ? " " + std::next(set.begin())->second : ""));
+    ASSERT_EQ(armar.result.cycles.size(), 3U) << describe(armar);
+    for (const MetricSet& period : armar.result.cycles) {
+      EXPECT_GE(period.get("contact_fraction"), 0.95) << describe(armar);
+    }
+    EXPECT_TRUE(armar.result.status.is_ok()) << describe(armar);
+  }
+  std::filesystem::remove(saved);
+}
+
+// dmp.from names the file and says what it expected when the file is missing, is not JSON, or
+// holds another DMP; "" (the default) learns from the demonstration.
+TEST(TableWipe, ABadStartDmpIsRefusedNamingTheFile) {
+  const std::string missing = ::testing::TempDir() + "no_such_dmp.json";
+  const std::string expected =
+      "(expected a periodic DMP of x and z in the `tandem dmp` JSON format, as dmp.save writes)";
+  EXPECT_EQ(test::message_of([&] {
+              run_wipe("direct", {{"dmp.from", missing}});
+            }),
+            "dmp.from: " + missing + ": cannot open file " + expected);
+  const std::string garbage = ::testing::TempDir() + "table_wipe_garbage.json";
+  std::ofstream(garbage) << "{\"format\": \"tandem.dmp\", \"version\": 1,";
+  const std::string message = test::message_of([&] {
+    run_wipe("direct", {{"dmp.from", garbage}});
+  });
+  EXPECT_EQ(message.rfind("dmp.from: " + garbage + ":1:", 0), 0U) << message;
+  EXPECT_NE(message.find(expected), std::string::npos) << message;
+  std::filesystem::remove(garbage);
+}
+
+// The held sponge mesh (meshes/sponge.stl, 100 x 70 mm) keeps contact from the second period with
+// every method and wipes a wider band than the 40 mm pad (measured 0.0203 against 0.0095 m^2); its
+// force error floor is higher on the flat table (about 1.5 N RMS against 0.2 to 0.5 N).
+TEST(TableWipe, TheHeldSpongeWipesInContact) {
+  for (const char* method : {"velocity-resolved", "direct", "diff"}) {
+    const RunOutcome o = run_wipe(method, {{"sponge.mesh", "true"}, {"periods", "4"}});
+    SCOPED_TRACE(method);
+    ASSERT_EQ(o.result.cycles.size(), 4U) << describe(o);
+    for (std::size_t p = 1; p < o.result.cycles.size(); ++p) {
+      EXPECT_GE(o.result.cycles[p].get("contact_fraction"), 0.95) << describe(o);
+    }
+    EXPECT_GT(o.result.metrics.get("wiped_area_m2"), 0.015);
+  }
 }
 
 }  // namespace
