@@ -184,6 +184,19 @@ TEST(TableWipe, ABadStartDmpIsRefusedNamingTheFile) {
   std::filesystem::remove(garbage);
 }
 
+// A sinusoidal reference force whose trough reaches zero would need the tool to pull on the table,
+// which no impedance in contact can: refused naming the parameter, before the run.
+TEST(TableWipe, AReferenceThatPullsIsRefused) {
+  EXPECT_EQ(test::message_of([] {
+              run_wipe("direct", {{"reference.shape", "sine"}, {"reference.amplitude_n", "6"}});
+            }),
+            "reference.amplitude_n = 6 must be below reference.force_n = 6: the sine would ask "
+            "the tool to pull on the table");
+  const RunOutcome o = run_wipe(
+      "direct", {{"reference.shape", "sine"}, {"reference.amplitude_n", "5.5"}, {"periods", "1"}});
+  EXPECT_FALSE(o.result.status.is_diverged()) << describe(o);
+}
+
 // The held sponge mesh (meshes/sponge.stl, 100 x 70 mm) keeps contact from the second period with
 // every method and wipes a wider band than the 40 mm pad (measured 0.0203 against 0.0095 m^2); its
 // force error floor is higher on the flat table (about 1.5 N RMS against 0.2 to 0.5 N).

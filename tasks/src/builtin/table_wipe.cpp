@@ -20,6 +20,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <numbers>
 #include <optional>
@@ -552,6 +553,7 @@ class TableWipeTask final : public BoundTask<TableWipeConfig> {
     const double dt_s = clock.control_dt_s();
     const ForceAdaptationMethod method = choice_value(kMethods, controller);
     const WipeRobot robot = wipe_robot(c.robot);
+    refuse_unproducible_reference(c);
     std::optional<DmpFile> loaded;
     if (!c.dmp_from.empty()) loaded = read_start_dmp(c.dmp_from);
     const double frequency_hz =
@@ -585,7 +587,8 @@ class TableWipeTask final : public BoundTask<TableWipeConfig> {
                                                    Eigen::Vector3d(0.0, 0.0, -1.0)),
                                         *context.assets),
                             arm_specs(robot));
-      q0 = start_configuration(c.robot, *probe.scene().robot_model(robot.name));
+      const RobotModel& model = *probe.scene().robot_model(robot.name);
+      q0 = start_configuration(c.robot, model);
       probe.set_robot_configuration(0, q0);
       X_WT0 = probe.tcp_pose(0);
     }
@@ -714,6 +717,16 @@ class TableWipeTask final : public BoundTask<TableWipeConfig> {
     q[model.dof_index("right_elbow").value] = -1.3;
     q[model.dof_index("right_wrist2").value] = 0.85;
     return q;
+  }
+
+  // A reference the impedance cannot produce is refused before the run: a contact cannot pull,
+  // so a sine whose trough is at or below zero force is out.
+  static void refuse_unproducible_reference(const TableWipeConfig& c) {
+    if (c.reference == ReferenceShape::kSine && c.force_amplitude_n >= c.force_n) {
+      throw InputError("reference.amplitude_n = " + format_double(c.force_amplitude_n) +
+                       " must be below reference.force_n = " + format_double(c.force_n) +
+                       ": the sine would ask the tool to pull on the table");
+    }
   }
 
   // dmp.from: a periodic DMP of two columns (x and z) with its initial state.
