@@ -46,6 +46,7 @@
 #include <optional>
 #include <random>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <utility>
 #include <vector>
@@ -139,7 +140,10 @@ struct ChairPushConfig {
   double vision_noise_m = 0.0;
   double vision_noise_deg = 0.0;
   double vision_rate_hz = 0.0;
+  double track_noise_m = 0.0;
+  double track_noise_deg = 0.0;
   double k_c = 0.0;
+  double k_c_yaw = 0.0;
   double k_k = 0.0;
   double ik_damping = 0.0;
   double chair_speed_m_s = 0.0;
@@ -214,8 +218,15 @@ ParamBinding<ChairPushConfig> make_binding() {
          "vision error (standard deviation) of their headings");
   b.real("vision.rate_hz", &C::vision_rate_hz, 30.0, ParamRange::closed(1.0, 1000.0), "Hz",
          "rate of the chair's measured pose during the push");
-  b.real("chair.k_c", &C::k_c, 2.0, ParamRange::closed(0.0, 50.0), "1/s",
+  b.real("vision.track_noise_m", &C::track_noise_m, 0.005, ParamRange::closed(0.0, 0.2), "m",
+         "error (standard deviation per axis, white) of each measurement of the chair's position "
+         "while it is pushed (close-up tracking of its markers)");
+  b.real("vision.track_noise_deg", &C::track_noise_deg, 1.0, ParamRange::closed(0.0, 20.0),
+         "deg", "and of its heading");
+  b.real("chair.k_c", &C::k_c, 3.0, ParamRange::closed(0.0, 50.0), "1/s",
          "chair position controller gain K_c (report Fig 2.6): chair-control only");
+  b.real("chair.k_c_yaw", &C::k_c_yaw, 1.0, ParamRange::closed(0.0, 50.0), "1/s",
+         "the same gain on the chair's heading");
   b.real("chair.k_k", &C::k_k, 20.0, ParamRange::closed(0.0, 500.0), "1/s",
          "kinematic controller gain K_k (report Fig 2.6)");
   b.real("ik.damping", &C::ik_damping, 0.02, ParamRange::closed(0.0, 1.0), "",
@@ -240,7 +251,7 @@ ParamBinding<ChairPushConfig> make_binding() {
             "Gaussian kernels per DMP DOF (base approach, chair path)");
   b.integer("reach.samples", &C::reach_samples, 200000, ParamRange::closed(1000, 10000000),
             "configurations sampled for each arm's reachability map (an asset, seed fixed)");
-  b.include(&C::impedance, impedance_binding("impedance", {1000.0, 1000.0, 40.0, 80.0, 3.0}));
+  b.include(&C::impedance, impedance_binding("impedance", {1000.0, 1000.0, 40.0, 80.0, 12.0}));
   b.real("platform.stiffness_n_per_m", &C::platform_stiffness, 40000.0, positive, "N/m",
          "platform x and y servo stiffness");
   b.real("platform.damping_ns_per_m", &C::platform_damping, 4000.0, positive, "N s/m",
@@ -565,6 +576,7 @@ class ChairArmController final : public ArmController {
         chain_(&model_->chain(arm == 0 ? "right_arm_chair" : "left_arm_chair")),
         J_(6, chain_->num_dofs()),
         weights_(report_ik_weights(*model_, *chain_)),
+        step_weights_(weights_),
         dq_(chain_->num_dofs()),
         v_(6),
         servo_q_(5),
@@ -737,7 +749,8 @@ class ChairArmController final : public ArmController {
     Eigen::Vector3d rate = v;
     if (kind_ == ChairController::kChairControl && plan_.seen_s >= 0.0) {
       const Planar& m = plan_.chair_seen;
-      rate += c_.k_c * Eigen::Vector3d(d.x() - m.x, d.y() - m.y, wrap(d.z() - m.yaw));
+      rate += Eigen::Vector3d(c_.k_c * (d.x() - m.x), c_.k_c * (d.y() - m.y),
+                              c_.k_c_yaw * wrap(d.z() - m.yaw));
     }
     if (kind_ == ChairController::kOpenLoop) {
       chair_cmd_ = {d.x(), d.y(), d.z()};
@@ -785,7 +798,25 @@ class ChairArmController final : public ArmController {
     v_.head<3>() = V_d.head<3>() + c_.k_k * (X_WHd.translation() - X_WH.translation());
     v_.tail<3>() = V_d.tail<3>() + c_.k_k * rotation_error(X_WH.linear(), X_WHd.linear());
     chain_jacobian(*model_, data_, *chain_, J_);  // B and W share their axes
-    weighted_damped_pseudo_inverse(J_, weights_, c_.ik_damping, v_, dq_);
+    // A dof at a joint limit whose step points outwards is frozen (an infinite weight) and the
+    // step solved again, so that the others make up for it.
+    step_weights_ = weights_;
+    for (int pass = 0; pass < 3; ++pass) {
+      weighted_damped_pseudo_inverse(J_, step_weights_, c_.ik_damping, v_, dq_);
+      bool frozen = false;
+      for (int k = 0; k < chain_->num_dofs(); ++k) {
+        const int dof = chain_->dofs[static_cast<std::size_t>(k)].value;
+        const double next = q_d_[dof] + dt_s_ * dq_[k];
+        if ((next < model_->lower_limits()[dof] && dq_[k] < 0.0) ||
+            (next > model_->upper_limits()[dof] && dq_[k] > 0.0)) {
+          if (!std::isinf(step_weights_[k])) {
+            step_weights_[k] = std::numeric_limits<double>::infinity();
+            frozen = true;
+          }
+        }
+      }
+      if (!frozen) break;
+    }
     for (int k = 0; k < chain_->num_dofs(); ++k) {
       const int dof = chain_->dofs[static_cast<std::size_t>(k)].value;
       q_d_[dof] = std::clamp(q_d_[dof] + dt_s_ * dq_[k], model_->lower_limits()[dof],
@@ -798,6 +829,11 @@ class ChairArmController final : public ArmController {
     command.X_WT = tip_pose_W(data_, *chain_, X_WB_);
     command.V_WT_W = J_.rightCols(7) * dq_.tail(7);
     c_.impedance.apply(command);
+    if (std::getenv("CHAIR_DEBUG") && o.tick % 25 == 0) {
+      std::fprintf(stderr, "t %.2f Hd %.3f %.3f | Hq %.3f %.3f | H %.3f %.3f | plat %.3f %.3f %.3f | arm", o.time_s, X_WHd.translation().x(), X_WHd.translation().y(), command.X_WT.translation().x(), command.X_WT.translation().y(), o.X_WTcp.translation().x(), o.X_WTcp.translation().y(), q_d_[servo_dof_[0]], q_d_[servo_dof_[1]], q_d_[servo_dof_[2]]);
+      for (int k = 3; k < 12; ++k) std::fprintf(stderr, " %.2f", q_d_[chain_->dofs[k].value]);
+      std::fprintf(stderr, "\n");
+    }
   }
 
   const ChairPushConfig& c_;
@@ -810,6 +846,7 @@ class ChairArmController final : public ArmController {
   const KinematicChain* chain_;
   Eigen::MatrixXd J_;
   Eigen::VectorXd weights_;
+  Eigen::VectorXd step_weights_;
   Eigen::VectorXd dq_;
   Eigen::VectorXd v_;
   Eigen::VectorXd servo_q_;
@@ -1029,9 +1066,9 @@ class ChairPushHooks final : public EpisodeHooks {
     // Vision: a measurement of the chair's pose at vision.rate_hz, white noise.
     if (now + 1e-9 >= next_vision_s_) {
       next_vision_s_ += 1.0 / c_.vision_rate_hz;
-      plan_.chair_seen = {chair.x + c_.vision_noise_m * gauss_(rng_),
-                          chair.y + c_.vision_noise_m * gauss_(rng_),
-                          chair.yaw + c_.vision_noise_deg * kDegToRad * gauss_(rng_)};
+      plan_.chair_seen = {chair.x + c_.track_noise_m * gauss_(rng_),
+                          chair.y + c_.track_noise_m * gauss_(rng_),
+                          chair.yaw + c_.track_noise_deg * kDegToRad * gauss_(rng_)};
       plan_.seen_s = now;
     }
     const bool collided = collision();
