@@ -371,17 +371,22 @@ MeshStats mesh_stats(const TriangleMesh& mesh) {
   }
   std::map<std::pair<int, int>, int> directed;
   double volume6 = 0.0;
+  // Sum of the tetrahedra (origin, a, b, c): volume times centroid (a + b + c) / 4.
+  Eigen::Vector3d moment24 = Eigen::Vector3d::Zero();
   for (const auto& t : mesh.triangles) {
     const Eigen::Vector3d& a = mesh.vertices_m[static_cast<std::size_t>(t[0])];
     const Eigen::Vector3d& b = mesh.vertices_m[static_cast<std::size_t>(t[1])];
     const Eigen::Vector3d& c = mesh.vertices_m[static_cast<std::size_t>(t[2])];
     stats.area_m2 += triangle_area(a, b, c);
-    volume6 += a.dot(b.cross(c));
+    const double tetra6 = a.dot(b.cross(c));
+    volume6 += tetra6;
+    moment24 += tetra6 * (a + b + c);
     for (int k = 0; k < 3; ++k) {
       ++directed[{t[static_cast<std::size_t>(k)], t[static_cast<std::size_t>((k + 1) % 3)]}];
     }
   }
   stats.volume_m3 = volume6 / 6.0;
+  if (volume6 != 0.0) stats.centroid_m = moment24 / (4.0 * volume6);
   for (const auto& [edge, count] : directed) {
     const auto reverse = directed.find({edge.second, edge.first});
     const int back = reverse == directed.end() ? 0 : reverse->second;

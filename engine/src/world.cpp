@@ -71,6 +71,7 @@ World::~World() {
   for (auto& g : grasps_) {
     if (g->active) w.removeMultiBodyConstraint(g->constraint.get());
   }
+  for (auto& weld : impl_->welds) w.removeConstraint(weld.get());
   for (auto& soft : softs_) {
     w.removeSoftBody(soft->body.get());
   }
@@ -225,6 +226,25 @@ void World::set_body_velocity(BodyHandle body, const Eigen::Vector3d& v_W,
   btRigidBody& rb = *bodies_.at(static_cast<std::size_t>(body.index))->rigid;
   rb.setLinearVelocity(to_bt(v_W));
   rb.setAngularVelocity(to_bt(w_W));
+}
+
+void World::apply_body_force(BodyHandle body, const Eigen::Vector3d& F_W,
+                             const Eigen::Vector3d& p_W) {
+  btRigidBody& rb = *bodies_.at(static_cast<std::size_t>(body.index))->rigid;
+  assert(rb.getInvMass() > 0.0);
+  rb.applyForce(to_bt(F_W), to_bt(p_W) - rb.getCenterOfMassPosition());
+}
+
+void World::weld_bodies(BodyHandle a, BodyHandle b) {
+  btRigidBody& ra = *bodies_.at(static_cast<std::size_t>(a.index))->rigid;
+  btRigidBody& rb = *bodies_.at(static_cast<std::size_t>(b.index))->rigid;
+  require(ra.getInvMass() > 0.0 && rb.getInvMass() > 0.0 && &ra != &rb,
+          "weld: '" + body_name(a) + "' and '" + body_name(b) + "' must be two dynamic bodies");
+  // B's frame seen from A: the weld keeps it.
+  const btTransform X_AB = ra.getWorldTransform().inverse() * rb.getWorldTransform();
+  auto weld = std::make_unique<btFixedConstraint>(ra, rb, X_AB, btTransform::getIdentity());
+  impl_->world->addConstraint(weld.get(), true);
+  impl_->welds.push_back(std::move(weld));
 }
 
 void World::set_body_material(BodyHandle body, const ContactMaterial& material) {

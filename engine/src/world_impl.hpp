@@ -55,6 +55,8 @@ struct World::Impl {
   std::vector<std::unique_ptr<detail::BvhMesh>> bvh_meshes;
   std::map<std::string, std::shared_ptr<const TriangleMesh>> meshes;
   std::unique_ptr<btSoftMultiBodyDynamicsWorld> world;
+  // Body-to-body welds (World::weld_bodies), removed from `world` before the bodies.
+  std::vector<std::unique_ptr<btTypedConstraint>> welds;
 
   btCollisionShape* keep(std::unique_ptr<btCollisionShape> shape) {
     shapes.push_back(std::move(shape));

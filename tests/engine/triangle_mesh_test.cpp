@@ -43,6 +43,8 @@ TEST(TriangleMesh, TetrahedronStatsAreExact) {
   EXPECT_NEAR(stats.area_m2, 1.5 + std::sqrt(3.0) / 2.0, 1e-6);
   EXPECT_TRUE(stats.min_m.isApprox(Eigen::Vector3d::Zero()));
   EXPECT_TRUE(stats.max_m.isApprox(Eigen::Vector3d::Ones()));
+  // A tetrahedron's centroid is the mean of its vertices.
+  EXPECT_TRUE(stats.centroid_m.isApprox(Eigen::Vector3d::Constant(0.25), 1e-12));
 }
 
 TEST(TriangleMesh, AsciiAndBinaryStlAgreeWithObj) {
@@ -74,6 +76,12 @@ TEST(TriangleMesh, ProjectMeshesAreClosedAndInMetres) {
     EXPECT_GT(size, 0.05) << name;
     EXPECT_LT(size, 2.5) << name;
   }
+  // The table (meshes/table.obj): a 1.2 x 0.8 x 0.04 m top at 0.72-0.76 m on four 0.05 x 0.05 x
+  // 0.72 m legs; uniform density puts its centre of mass at
+  // (0.0384 m^3 * 0.74 m + 0.0072 m^3 * 0.36 m) / 0.0456 m^3 = 0.68 m above the floor.
+  const MeshStats table = mesh_stats(*load_mesh(mesh_file("table.obj")));
+  EXPECT_NEAR(table.volume_m3, 0.0456, 1e-9);
+  EXPECT_TRUE(table.centroid_m.isApprox(Eigen::Vector3d(0.0, 0.0, 0.031008 / 0.0456), 1e-6));
   // The square pot: outer 0.22^2 x 0.14 minus the 0.21^2 x 0.135 cavity.
   EXPECT_NEAR(mesh_stats(*load_mesh(mesh_file("pot_square.obj"))).volume_m3,
               0.22 * 0.22 * 0.14 - 0.21 * 0.21 * 0.135, 1e-9);

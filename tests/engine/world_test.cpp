@@ -66,6 +66,50 @@ TEST(World, FreeFallingBoxFollowsClosedForm) {
   EXPECT_NEAR(world.body_pose(box).translation().x(), 0.0, 1e-12);
 }
 
+// A force applied each step acts for that step only: 2 m g up on a box in free fall gives it
+// +g for 500 steps, then it falls at -g again (semi-implicit Euler, velocities exact to rounding).
+TEST(World, AppliedBodyForceActsForOneStep) {
+  World world;
+  const BodyHandle box =
+      world.add_box("box", Eigen::Vector3d(0.1, 0.1, 0.1), 2.0, translation(0, 0, 10));
+  const Eigen::Vector3d lift(0.0, 0.0, 2.0 * 2.0 * kG);
+  for (int i = 0; i < 500; ++i) {
+    world.apply_body_force(box, lift, world.body_pose(box).translation());
+    ASSERT_TRUE(world.step());
+  }
+  const double dt = world.params().step_s;
+  EXPECT_NEAR(world.body_linear_velocity(box).z(), kG * 500 * dt, 1e-9);
+  for (int i = 0; i < 500; ++i) ASSERT_TRUE(world.step());
+  EXPECT_NEAR(world.body_linear_velocity(box).z(), 0.0, 1e-9);
+  // Off the centre of mass, the force turns the box too.
+  world.apply_body_force(box, Eigen::Vector3d(1.0, 0.0, 0.0),
+                         world.body_pose(box).translation() + Eigen::Vector3d(0.0, 0.0, 0.05));
+  ASSERT_TRUE(world.step());
+  EXPECT_GT(std::abs(world.body_angular_velocity(box).y()), 0.0);
+}
+
+// Two welded boxes move as one: a force on one drags the other along, their relative pose kept
+// to the constraint solver's drift (0.1 mm over a second), and the pair falls as one mass.
+TEST(World, WeldedBodiesMoveAsOne) {
+  World world;
+  const BodyHandle a =
+      world.add_box("a", Eigen::Vector3d(0.1, 0.1, 0.1), 1.0, translation(0, 0, 5));
+  const BodyHandle b =
+      world.add_box("b", Eigen::Vector3d(0.1, 0.1, 0.1), 3.0, translation(0.1, 0, 5));
+  world.weld_bodies(a, b);
+  for (int i = 0; i < 1000; ++i) {
+    world.apply_body_force(a, Eigen::Vector3d(4.0, 0.0, 0.0), world.body_pose(a).translation());
+    ASSERT_TRUE(world.step());
+  }
+  const Eigen::Vector3d d = world.body_pose(b).translation() - world.body_pose(a).translation();
+  EXPECT_NEAR(d.x(), 0.1, 1e-4);
+  EXPECT_NEAR(d.z(), 0.0, 1e-4);
+  // 4 N on 4 kg for 1 s: 1 m/s along x for both.
+  EXPECT_NEAR(world.body_linear_velocity(b).x(), 1.0, 1e-3);
+  EXPECT_NEAR(world.body_linear_velocity(a).x(), 1.0, 1e-3);
+  EXPECT_THROW(world.weld_bodies(a, a), InputError);
+}
+
 TEST(World, PendulumPeriodMatchesClosedForm) {
   const UrdfModel model = load_urdf(data("pendulum.urdf"));
   World world;

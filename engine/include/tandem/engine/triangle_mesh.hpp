@@ -50,6 +50,9 @@ struct MeshStats {
   /// Enclosed volume (divergence theorem); meaningful only when closed. Negative when the
   /// triangles face inwards.
   double volume_m3 = 0.0;
+  /// Centre of the enclosed volume at uniform density (divergence theorem) [m]; meaningful only
+  /// when closed and the volume is not 0 (zero otherwise).
+  Eigen::Vector3d centroid_m = Eigen::Vector3d::Zero();
 };
 
 MeshStats mesh_stats(const TriangleMesh& mesh);

@@ -191,6 +191,12 @@ class World {
   void set_body_pose(BodyHandle body, const Eigen::Isometry3d& X_WB);
   void set_body_velocity(BodyHandle body, const Eigen::Vector3d& v_W, const Eigen::Vector3d& w_W);
   void set_body_material(BodyHandle body, const ContactMaterial& material);
+  /// Adds `F_W` [N] at the point p_W [m] of `body` (dynamic) for the next step only: step()
+  /// clears what was applied.
+  void apply_body_force(BodyHandle body, const Eigen::Vector3d& F_W, const Eigen::Vector3d& p_W);
+  /// Welds two dynamic bodies together at their current relative pose for good (a fixed
+  /// constraint; they no longer collide with each other).
+  void weld_bodies(BodyHandle a, BodyHandle b);
 
   /// Welds `body` to `link` of `robot` at their current relative pose (a fixed constraint):
   /// prepare_grasp() then engage().
