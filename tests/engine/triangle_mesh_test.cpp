@@ -80,7 +80,8 @@ TEST(TriangleMesh, ProjectMeshesAreClosedAndInMetres) {
   // 0.72 m legs; uniform density puts its centre of mass at
   // (0.0384 m^3 * 0.74 m + 0.0072 m^3 * 0.36 m) / 0.0456 m^3 = 0.68 m above the floor.
   const MeshStats table = mesh_stats(*load_mesh(mesh_file("table.obj")));
-  EXPECT_NEAR(table.volume_m3, 0.0456, 1e-9);
+  // Float storage of the coordinates: 1e-7 m^3.
+  EXPECT_NEAR(table.volume_m3, 0.0456, 1e-7);
   EXPECT_TRUE(table.centroid_m.isApprox(Eigen::Vector3d(0.0, 0.0, 0.031008 / 0.0456), 1e-6));
   // The square pot: outer 0.22^2 x 0.14 minus the 0.21^2 x 0.135 cavity.
   EXPECT_NEAR(mesh_stats(*load_mesh(mesh_file("pot_square.obj"))).volume_m3,

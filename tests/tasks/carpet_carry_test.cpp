@@ -136,6 +136,102 @@ TEST(CarpetCarry, BarsOutOfTheHandsReachEndFailedNamingTheGrasp) {
   EXPECT_EQ(o.result.metrics.get("carpet_touched_floor"), 0.0);
 }
 
+// object=table: the two robots carry the 15 kg table (meshes/table.obj) from where it stands to
+// its target pose on the floor. With ILC every epoch sets it within the goal's 3 cm and 3 degrees
+// and standing (measured, seed 1: 0.99, 0.89, 2.43, 2.69 cm; 2.5, 2.3, 0.80, 0.80 degrees; the
+// learned height coupling moves the placement by up to 2 cm, so the margin is thinnest there).
+TEST(CarpetCarry, IlcSetsTheTableAtItsTargetPose) {
+  const RunOutcome o = run_carpet("ilc", {{"object", "table"}, {"epochs", "4"}});
+  ASSERT_EQ(o.result.cycles.size(), 4U);
+  EXPECT_TRUE(o.result.status.is_ok()) << o.result.status.to_string();
+  for (const MetricSet& m : o.result.cycles) {
+    EXPECT_EQ(m.get("grasped"), 1.0);
+    EXPECT_LE(m.get("placement_error_m"), 0.03);
+    EXPECT_LE(m.get("placement_yaw_error_deg"), 3.0);
+    // Set down on its legs: its top level to a tenth of a degree.
+    EXPECT_LE(m.get("table_tilt_deg"), 0.1);
+    EXPECT_FALSE(m.contains("yaw_error_deg"));
+  }
+}
+
+// A table target beyond the platforms' 5 m range is refused before the run, naming the target
+// parameters and the limit (no carpet length: there is no carpet).
+TEST(CarpetCarry, OutOfReachTableTargetIsRefusedNamingTheLimit) {
+  std::string message = "no InputError";
+  try {
+    run_carpet("ilc", {{"object", "table"}, {"target.x_m", "5"}});
+  } catch (const InputError& e) {
+    message = e.what();
+  }
+  EXPECT_EQ(message.rfind("target out of reach: a platform would drive to (", 0), 0U) << message;
+  EXPECT_NE(message.find("beyond its joints' range of 5 m (target.x_m 5, target.y_m 1.5)"),
+            std::string::npos)
+      << message;
+}
+
+std::string describe_human(const RunOutcome& o) {
+  std::string s = o.result.status.to_string() + ", per epoch (placement m, interaction rms N):";
+  for (const MetricSet& m : o.result.cycles) {
+    s.append(" (")
+        .append(std::to_string(m.get("placement_error_m")))
+        .append(", ")
+        .append(std::to_string(m.get("interaction_force_rms_n")))
+        .append(")");
+  }
+  return s;
+}
+
+// partner=human: a simulated person holds the second end (0.3 s late, carrying in 3.6 s instead
+// of the robot's 4 s, 2 mm of tremor); the robot hears nothing and yields to its wrist's
+// interaction force by admittance, learning it over epochs. The interaction force falls (measured
+// 8.52, 5.50, 5.08, 4.04 N: the tremor and the carpet's real tension, which its planned sag does
+// not give exactly, are what is left) and every epoch places the carpet within the 5 cm goal
+// (measured 3.6 to 4.1 cm: the learned offset holds the carpet tauter than planned).
+TEST(CarpetCarry, WithAPersonTheInteractionForceFallsAndTheCarpetIsPlaced) {
+  const RunOutcome o = run_carpet("ilc", {{"partner", "human"}, {"epochs", "4"}});
+  ASSERT_EQ(o.result.cycles.size(), 4U) << describe_human(o);
+  EXPECT_TRUE(o.result.status.is_ok()) << describe_human(o);
+  for (std::size_t e = 1; e < o.result.cycles.size(); ++e) {
+    EXPECT_LT(o.result.cycles[e].get("interaction_force_rms_n"),
+              o.result.cycles[e - 1].get("interaction_force_rms_n"))
+        << describe_human(o);
+  }
+  EXPECT_LT(o.result.metrics.get("interaction_force_rms_n"),
+            0.6 * o.result.cycles.front().get("interaction_force_rms_n"))
+      << describe_human(o);
+  for (const MetricSet& m : o.result.cycles) {
+    EXPECT_LE(m.get("placement_error_m"), 0.05) << describe_human(o);
+    EXPECT_EQ(m.get("carpet_touched_floor"), 0.0);
+  }
+}
+
+// The table with a person: set within the 5 cm goal in every epoch (measured 1.4 to 2.1 cm, within
+// 1.6 degrees). Its interaction force does not fall (measured 13.5, 18.8, 19.1, 17.7 N): the
+// rigid table passes the person's lag straight to the wrist, and the learned offset does not
+// undo it yet (README).
+TEST(CarpetCarry, WithAPersonTheTableIsSetWithinFiveCentimetres) {
+  const RunOutcome o =
+      run_carpet("ilc", {{"partner", "human"}, {"object", "table"}, {"epochs", "4"}});
+  EXPECT_TRUE(o.result.status.is_ok()) << describe_human(o);
+  for (const MetricSet& m : o.result.cycles) {
+    EXPECT_LE(m.get("placement_error_m"), 0.05) << describe_human(o);
+    EXPECT_LE(m.get("placement_yaw_error_deg"), 3.0) << describe_human(o);
+    EXPECT_GT(m.get("min_clearance_m"), 0.05) << describe_human(o);
+  }
+}
+
+// The person's tremor comes from the run's seed: the same seed gives the same trace byte for
+// byte, another seed another one.
+TEST(CarpetCarry, WithAPersonSameSeedSameTraceOtherSeedOtherTrace) {
+  const std::map<std::string, std::string> set{{"epochs", "1"}, {"partner", "human"}};
+  const RunOutcome a = run_carpet("ilc", set, 3);
+  const RunOutcome b = run_carpet("ilc", set, 3);
+  const RunOutcome other = run_carpet("ilc", set, 4);
+  EXPECT_GT(a.trace.rows(), 0U);
+  EXPECT_EQ(a.trace.to_csv(), b.trace.to_csv());
+  EXPECT_NE(a.trace.to_csv(), other.trace.to_csv());
+}
+
 std::string refusal(const std::map<std::string, std::string>& set) {
   try {
     run_carpet("ilc", set);

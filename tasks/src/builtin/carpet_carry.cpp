@@ -350,6 +350,14 @@ struct Timeline {
     if (t_s <= settled_s) return 1.0;
     return 1.0 - minimum_jerk_blend((t_s - settled_s) / (lowered_s - settled_s));
   }
+  // How much of its load an end carries by the plan: the carpet comes off the table and lies
+  // down on it node by node (the lifted fraction); the rigid table's weight is on the hands from
+  // the first fifth of the lift until it is set down.
+  double load_fraction(double t_s, bool rigid) const {
+    if (!rigid) return lifted_fraction(t_s);
+    if (t_s <= lift_at_s || t_s >= lowered_s) return 0.0;
+    return std::min(1.0, (t_s - lift_at_s) / (0.2 * (lifted_s - lift_at_s)));
+  }
   // How far the carry is on, 0 to 1.
   double carry_fraction(double t_s) const {
     if (t_s <= lifted_s) return 0.0;
@@ -568,7 +576,7 @@ class CarpetRobotController final : public ArmController {
   // object, in W): its weight share up and the carpet's tension away from the other end, both as
   // far as the object is lifted.
   Eigen::Vector3d expected_F_env_W(double t_s) const {
-    const double f = plan_.timeline.lifted_fraction(t_s);
+    const double f = plan_.timeline.load_fraction(t_s, c_.object == CarriedObject::kTable);
     const double yaw = plan_.carpet_at(t_s).yaw_rad;
     // Towards the other end: along -side of K.
     const Eigen::Vector2d toward(-load_.side * std::cos(yaw), -load_.side * std::sin(yaw));
@@ -635,7 +643,10 @@ class CarpetRobotController final : public ArmController {
                                     ? Eigen::Vector3d(coupling_[0], coupling_[1], coupling_[2])
                                     : Eigen::Vector3d(coupling_[0] * toward_peer.x(),
                                                       coupling_[0] * toward_peer.y(), coupling_[1]);
-    const double relax_s = plan_.timeline.coupled(t_s) ? c_.relax_s : c_.return_s;
+    // With a person the robot yields to it until the object is set down.
+    const bool yielding = human_ ? t_s >= plan_.timeline.lift_at_s && t_s < plan_.timeline.lowered_s
+                                 : plan_.timeline.coupled(t_s);
+    const double relax_s = yielding ? c_.relax_s : c_.return_s;
     offset_rate_W_ = c_W / hand_.tau_s() - offset_W_ / relax_s;
     offset_W_ += dt_s_ * offset_rate_W_;
     platform_.step(platform_state_, dt_s_, platform_workspace_, no_coupling_, no_coupling_);
@@ -657,7 +668,8 @@ class CarpetRobotController final : public ArmController {
     command.V_WT_W.head<3>() = v_WHand - platform_velocity_W(command.X_WT.translation());
     command.V_WT_W.tail<3>().setZero();
     // The table is heavy: the hand carries its planned share of its weight as a feed-forward, as
-    // far as the plan has lifted it (the impedance would sag `weight / stiffness` otherwise).
+    // far as the plan has lifted it (the impedance would sag `weight / stiffness` otherwise; held
+    // at full weight while lowering, it lifts the table off the floor as it lands).
     command.F_ff_W.setZero();
     if (c_.object == CarriedObject::kTable)
       command.F_ff_W.z() = plan_.timeline.lifted_fraction(t_s) * load_.weight_n;
@@ -772,9 +784,9 @@ std::vector<Tremor> draw_tremors(const CarpetCarryConfig& c, std::mt19937_64& rn
 // physics step a Cartesian impedance (`human.stiffness_n_per_m`, `human.damping_ns_per_m`) pulls
 // it towards the person's intended path, the plan's path of that end on the person's own timeline
 // (delayed by `human.delay_s`, carrying in `human.duration_s`, minimum jerk) plus its tremor, and
-// a feed-forward carries the hand's weight and, as far as it has lifted, its share of the object's
-// weight. Once its end is set down it stops trembling and holds its hand there. It knows nothing
-// of the robot and sends nothing.
+// a feed-forward carries the hand's weight and, while its plan carries it, its share of the
+// object's weight. Once its end is set down it stops trembling and holds its hand there. It knows
+// nothing of the robot and sends nothing.
 class SimulatedPerson {
  public:
   SimulatedPerson(const CarpetCarryConfig& c, const CarpetPlan& plan,
@@ -814,7 +826,7 @@ class SimulatedPerson {
     Eigen::Vector3d F_W = c_.human_stiffness_n_per_m * (desired_W - p_W) +
                           c_.human_damping_ns_per_m * (v_desired_W - v_W);
     F_W.z() += c_.human_hand_mass_kg * gravity_m_per_s2 +
-               plan_.human.lifted_fraction(t_s) * load_weight_n_;
+               plan_.human.load_fraction(t_s, c_.object == CarriedObject::kTable) * load_weight_n_;
     return F_W;
   }
 
