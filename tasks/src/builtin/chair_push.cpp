@@ -574,6 +574,8 @@ class ChairArmController final : public ArmController {
         model_(std::move(model)),
         data_(*model_),
         chain_(&model_->chain(arm == 0 ? "right_arm_chair" : "left_arm_chair")),
+        arm_chain_(&model_->chain(arm == 0 ? "right_arm" : "left_arm")),
+        q_scratch_(Eigen::VectorXd::Zero(model_->num_dofs())),
         J_(6, chain_->num_dofs()),
         weights_(report_ik_weights(*model_, *chain_)),
         step_weights_(weights_),
@@ -631,8 +633,9 @@ class ChairArmController final : public ArmController {
           q_d_[servo_dof_[3]] = hip_start_[0] + s * (plan_.hip_pitch - hip_start_[0]);
           q_d_[servo_dof_[4]] = hip_start_[1] + s * (plan_.hip_yaw - hip_start_[1]);
         }
-        if (grasps && !plan_.welded[arm_]) {
-          // Over the back, then down onto its top, minimum jerk.
+        if (grasps) {
+          // Over the back, then down onto its top, minimum jerk (a hand that closed keeps
+          // following it to its end while the other closes).
           const Eigen::Isometry3d& goal = plan_.grasp_W[static_cast<std::size_t>(arm_)];
           const double s = std::min(1.0, t / c_.reach_s);
           const Eigen::Vector3d above = goal.translation() + Eigen::Vector3d(0.0, 0.0, 0.06);
@@ -651,8 +654,6 @@ class ChairArmController final : public ArmController {
                   .toRotationMatrix();
           command.V_WT_W.setZero();
           c_.impedance.apply(command);
-        } else if (grasps) {
-          hold_pose(command);
         } else {
           hold_joints(o, command);
         }
@@ -722,13 +723,35 @@ class ChairArmController final : public ArmController {
         if (k >= 5) q_d_[dof] = o.q[k - 5];
       }
     }
-    if (state == StateId::kRelease || state == StateId::kPush) hold_pose_W_ = o.X_WTcp;
+    if (state == StateId::kRelease || state == StateId::kPush) {
+      hold_pose_W_ = o.X_WTcp;
+      X_RH_hold_ = arm_relative(o.q);
+    }
     q_arm_hold_ = o.q;
   }
 
   void hold_joints(const ArmObservation& o, ArmCommand& command) const {
     command.mode = CommandMode::kJointTorque;
     command.tau = c_.hold_stiffness * (q_arm_hold_ - o.q) - c_.hold_damping * o.qdot;
+  }
+  // The arm's TCP pose relative to its chain's root (the torso) for the arm joints q.
+  Eigen::Isometry3d arm_relative(const Eigen::VectorXd& q) {
+    for (int k = 0; k < arm_chain_->num_dofs(); ++k) {
+      q_scratch_[arm_chain_->dofs[static_cast<std::size_t>(k)].value] = q[k];
+    }
+    forward_kinematics(*model_, data_, q_scratch_, *arm_chain_);
+    const Eigen::Isometry3d X_BR = link_pose(data_, arm_chain_->root_link);
+    const Eigen::Isometry3d X_BT = link_pose(data_, arm_chain_->tip_link);
+    return X_BR.inverse() * X_BT;
+  }
+  // Holds the hand still relative to the torso, under the arm's Cartesian impedance: the target
+  // is where the TCP would be at the held joints with the torso where it is now (from the arm's
+  // own joints and TCP pose alone).
+  void hold_relative(const ArmObservation& o, ArmCommand& command) {
+    command.mode = CommandMode::kImpedance;
+    command.X_WT = o.X_WTcp * arm_relative(o.q).inverse() * X_RH_hold_;
+    command.V_WT_W.setZero();
+    c_.impedance.apply(command);
   }
   void hold_pose(ArmCommand& command) const {
     command.mode = CommandMode::kImpedance;
@@ -765,8 +788,13 @@ class ChairArmController final : public ArmController {
 
   void push(const ArmObservation& o, ArmCommand& command, bool lead, bool grasps) {
     if (!lead) {
-      // Two hands: the other arm is held still; one hand: the free arm too.
-      hold_joints(o, command);
+      // Two hands: the other arm holds its hand still relative to the torso; one hand: the free
+      // arm is held at its joints.
+      if (grasps) {
+        hold_relative(o, command);
+      } else {
+        hold_joints(o, command);
+      }
       return;
     }
     update_chair_command();
@@ -780,7 +808,7 @@ class ChairArmController final : public ArmController {
       q_d_[servo_dof_[1]] = p.y;
       q_d_[servo_dof_[2]] = p.yaw;
       servo_qdot_.head<3>() = v;
-      hold_joints(o, command);
+      hold_relative(o, command);
       return;
     }
     static_cast<void>(grasps);
@@ -844,6 +872,9 @@ class ChairArmController final : public ArmController {
   std::shared_ptr<const RobotModel> model_;
   RobotData data_;
   const KinematicChain* chain_;
+  const KinematicChain* arm_chain_;
+  Eigen::VectorXd q_scratch_;
+  Eigen::Isometry3d X_RH_hold_ = Eigen::Isometry3d::Identity();
   Eigen::MatrixXd J_;
   Eigen::VectorXd weights_;
   Eigen::VectorXd step_weights_;
@@ -928,7 +959,15 @@ class GraspChair {
       all = all && x.plan.welded[a];
     }
     if (all) return {StateId::kPush, {}};
-    if (x.t_s > x.c.reach_s + 1.0) return {StateId::kFailed, "grasp-missed"};
+    if (x.t_s > x.c.reach_s + 1.0) {
+      if (std::getenv("CHAIR_DEBUG")) {
+        for (int a = 0; a < 2; ++a) {
+          const Eigen::Vector3d e = x.arms[a]->tcp_W().translation() - x.plan.grasp_W[a].translation();
+          std::fprintf(stderr, "grasp arm %d welded %d miss %.3f %.3f %.3f\n", a, (int)x.plan.welded[a], e.x(), e.y(), e.z());
+        }
+      }
+      return {StateId::kFailed, "grasp-missed"};
+    }
     return {StateId::kGrasp, {}};
   }
 };
@@ -1338,6 +1377,14 @@ class ChairPushTask final : public Task {
     result.labels.push_back(
         {"grasp", plan.two_hands() ? "both" : (plan.grasping[0] ? "right" : "left")});
 
+    // Before the push the robot localizes the target at the table with foveal vision (report
+    // 2.2), to the tracking accuracy; the table does not move, so the estimate is drawn now.
+    {
+      const double ex = c.track_noise_m * gauss(vision);
+      const double ey = c.track_noise_m * gauss(vision);
+      const double eyaw = c.track_noise_deg * kDegToRad * gauss(vision);
+      plan.target = chair_target(c, Planar{table.x + ex, table.y + ey, table.yaw + eyaw});
+    }
     // The DMPs: the base's approach and the chair's path.
     DiscreteDmpParams dmp_params;
     dmp_params.kernels = c.kernels;
@@ -1573,18 +1620,18 @@ class ChairPushTask final : public Task {
     for (int a = 0; a < 2; ++a) {
       if (!hands[a]) continue;
       const KinematicChain& chain = model.chain(a == 0 ? "right_torso_arm" : "left_torso_arm");
-      // Two hands share the hip: the second arm's IK starts from the first's solution and may
-      // move only its own arm.
-      if (a == 1 && hands[0]) {
+      // Two hands share the hip: the first arm may lean it forward (pitch; its yaw stays
+      // straight), the second reaches from there with its arm alone.
+      if (hands[0] && hands[1]) {
         params.weights = Eigen::VectorXd::Ones(chain.num_dofs());
-        params.weights.head(2).setConstant(1e9);
+        params.weights[1] = std::numeric_limits<double>::infinity();
+        if (a == 1) params.weights[0] = std::numeric_limits<double>::infinity();
       } else {
         params.weights.resize(0);
       }
-      if (solve_ik(model, data, chain, X_WB.inverse() * grasp_W[a], params, q).status !=
-          IkStatus::kConverged) {
-        return false;
-      }
+      const IkResult r = solve_ik(model, data, chain, X_WB.inverse() * grasp_W[a], params, q);
+      if (std::getenv("CHAIR_DEBUG")) std::fprintf(stderr, "ik arm %d: %g m %g rad it %d\n", a, r.position_error_m, r.orientation_error_rad, r.iterations);
+      if (r.status != IkStatus::kConverged) return false;
     }
     return true;
   }
