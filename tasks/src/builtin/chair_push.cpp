@@ -96,6 +96,9 @@ constexpr double kDegToRad = std::numbers::pi / 180.0;
 // The robot's base floats this far above the floor (the platform's joints carry it).
 constexpr double kBaseZM = 0.01;
 constexpr double kPlatformRadiusM = 0.35;  // robots/armar3/armar3.urdf
+// The robot with its arms held in front and its elbows out, seen from above: what must clear
+// the obstacles (1 m tall, as high as the arms) [m].
+constexpr double kRobotEnvelopeM = 0.6;
 // The chair's footprint: its casters on a circle of this radius [m] (a disc of it plus the
 // caster radius is what the planner keeps clear).
 constexpr double kCasterCircleM = 0.30;
@@ -153,7 +156,10 @@ struct ChairPushConfig {
   double release_s = 0.0;
   double grasp_tolerance_m = 0.0;
   double grasp_above_m = 0.0;
+  double grasp_side_share = 0.0;
+  double grasp_turn_deg = 0.0;
   double clearance_margin_m = 0.0;
+  double max_turn_deg = 0.0;
   int kernels = 0;
   int reach_samples = 0;
   ImpedanceConfig impedance;
@@ -245,8 +251,16 @@ ParamBinding<ChairPushConfig> make_binding() {
          "a hand closes once its TCP is this close to its grasp point");
   b.real("grasp.above_m", &C::grasp_above_m, 0.04, ParamRange::closed(0.0, 0.2), "m",
          "the TCP grasps this far above the back's top (the palm on its edge)");
+  b.real("grasp.side_share", &C::grasp_side_share, 0.7, ParamRange::closed(0.0, 1.0), "",
+         "each hand grasps the back's top this far out from its middle, as a share of its half "
+         "width (the right hand on the right, the left on the left)");
+  b.real("grasp.turn_deg", &C::grasp_turn_deg, 0.0, ParamRange::closed(0.0, 60.0), "deg",
+         "each hand's heading at the grasp turned this much inwards from the chair's (its "
+         "fingers over the corner from outside)");
   b.real("plan.clearance_m", &C::clearance_margin_m, 0.05, ParamRange::closed(0.0, 0.5), "m",
          "the planner keeps the platform and the chair this far from obstacles and the table");
+  b.real("plan.max_turn_deg", &C::max_turn_deg, 30.0, ParamRange::closed(0.0, 90.0), "deg",
+         "the pushing robot faces within this of the chair's heading");
   b.integer("dmp.kernels", &C::kernels, 60, ParamRange::closed(2, 600),
             "Gaussian kernels per DMP DOF (base approach, chair path)");
   b.integer("reach.samples", &C::reach_samples, 200000, ParamRange::closed(1000, 10000000),
@@ -433,10 +447,12 @@ std::vector<Obstacle> obstacles_for(const ChairPushConfig& c, const Planar& chai
     case ObstacleLayout::kNone:
       break;
     case ObstacleLayout::kLeft:
-      out.push_back(beside(-0.6, 0.6));
+      // Behind the chair's left half: the robot can stand only behind its right, from where its
+      // left hand reaches the left of the back (report Fig 2.4 b: only the left hand).
+      out.push_back(beside(-1.0, 0.35));
       break;
     case ObstacleLayout::kRight:
-      out.push_back(beside(-0.6, -0.6));
+      out.push_back(beside(-1.0, -0.35));
       break;
     case ObstacleLayout::kFront: {
       // Beside the path's middle, off to the chair's left.
@@ -446,9 +462,7 @@ std::vector<Obstacle> obstacles_for(const ChairPushConfig& c, const Planar& chai
       break;
     }
     case ObstacleLayout::kBlocked:
-      out.push_back(beside(-0.6, 0.6));
-      out.push_back(beside(-0.6, -0.6));
-      out.push_back(beside(-1.0, 0.0));
+      for (const double side : {-0.85, -0.35, 0.35, 0.85}) out.push_back(beside(-1.0, side));
       break;
     case ObstacleLayout::kCustom:
       out.push_back({Eigen::Vector2d(c.obstacle_x_m, c.obstacle_y_m)});
@@ -508,7 +522,8 @@ double table_distance(const Eigen::Vector2d& p, const Planar& table) {
 // `grasp.above_m` above the back's top and over its middle.
 Eigen::Vector3d grasp_point_C(const ChairPushConfig& c, int arm) {
   const double side = arm == 1 ? 1.0 : -1.0;  // arm 0: right hand, arm 1: left
-  return {-kBackRearM + 0.03, side * 0.7 * kBackHalfWidthM, kBackTopM + c.grasp_above_m};
+  return {-kBackRearM + 0.03, side * c.grasp_side_share * kBackHalfWidthM,
+          kBackTopM + c.grasp_above_m};
 }
 
 const char* const kArmNames[2] = {"right", "left"};
@@ -1176,7 +1191,8 @@ class ChairPushHooks final : public EpisodeHooks {
       states_.push_back({state_name(tr.next), now, now});
       if (tr.next == StateId::kRelease) Release::enter(x);
       if (tr.next == StateId::kFailed) {
-        return Status::failed(std::string(tr.failure) + " in " + states_[states_.size() - 2].name);
+        const std::string_view reason = tr.failure == "collision" ? collision_ : tr.failure;
+        return Status::failed(std::string(reason) + " in " + states_[states_.size() - 2].name);
       }
     }
     return Status::ok();
@@ -1192,14 +1208,20 @@ class ChairPushHooks final : public EpisodeHooks {
  private:
   // A contact of the robot or the chair with an obstacle, of the robot with the table, or of the
   // chair with a table leg (the seat under the top is the intended motion).
-  bool collision() const {
+  // Sets collision_ to what touched what (the failure's reason names it).
+  bool collision() {
+    const auto touch = [&](BodyRef a, BodyRef b, std::string_view what) {
+      if (world_.contact_between(a, b).num_points == 0) return false;
+      collision_ = what;
+      return true;
+    };
     for (BodyHandle o : obstacle_bodies_) {
-      if (world_.contact_between(robot_, o).num_points > 0) return true;
-      if (world_.contact_between(chair_, o).num_points > 0) return true;
+      if (touch(robot_, o, "collision-robot-obstacle")) return true;
+      if (touch(chair_, o, "collision-chair-obstacle")) return true;
     }
     for (std::size_t i = 0; i < table_bodies_.size(); ++i) {
-      if (world_.contact_between(robot_, table_bodies_[i]).num_points > 0) return true;
-      if (i > 0 && world_.contact_between(chair_, table_bodies_[i]).num_points > 0) return true;
+      if (touch(robot_, table_bodies_[i], "collision-robot-table")) return true;
+      if (i > 0 && touch(chair_, table_bodies_[i], "collision-chair-table-leg")) return true;
     }
     return false;
   }
@@ -1265,6 +1287,7 @@ class ChairPushHooks final : public EpisodeHooks {
   double lateral_m_ = 0.0;
   Eigen::Vector2d normal_ = Eigen::Vector2d::UnitY();
   Planar final_chair_;
+  std::string_view collision_ = "collision";
   int col_state_;
   int col_chair_[3];
   int col_desired_[3];
@@ -1309,6 +1332,44 @@ Eigen::MatrixXd planar_demo(const std::vector<Planar>& via, const std::vector<do
         a.yaw + s * wrap(b.yaw - a.yaw);
   }
   return demo;
+}
+
+// A collision-free route for a planar pose from `start` to `goal`: straight if it is free, else
+// through the one via point of a 0.2 m grid over the room (+-4 m) that gives the shortest free
+// route; `blocked` says whether a pose collides. Each leg is checked every 2 cm and 2 degrees
+// (position and heading interpolated as the minimum-jerk demonstration does). Empty when no
+// route is found.
+template <class Blocked>
+std::vector<Planar> plan_route(const Planar& start, const Planar& goal, Blocked&& blocked) {
+  const auto leg_free = [&](const Planar& a, const Planar& b) {
+    const double dyaw = wrap(b.yaw - a.yaw);
+    const int n = std::max(
+        2, static_cast<int>(std::ceil(std::max((b.p() - a.p()).norm() / 0.02,
+                                               std::abs(dyaw) / (2.0 * kDegToRad)))));
+    for (int i = 0; i <= n; ++i) {
+      const double s = static_cast<double>(i) / n;
+      if (blocked(Planar{a.x + s * (b.x - a.x), a.y + s * (b.y - a.y), a.yaw + s * dyaw})) {
+        return false;
+      }
+    }
+    return true;
+  };
+  if (leg_free(start, goal)) return {start, goal};
+  double best = std::numeric_limits<double>::infinity();
+  std::vector<Planar> route;
+  for (double x = -4.0; x <= 4.0 + 1e-9; x += 0.2) {
+    for (double y = -4.0; y <= 4.0 + 1e-9; y += 0.2) {
+      const Eigen::Vector2d v(x, y);
+      const double length = (v - start.p()).norm() + (goal.p() - v).norm();
+      if (length >= best) continue;
+      const double share = (v - start.p()).norm() / length;
+      const Planar via{x, y, start.yaw + share * wrap(goal.yaw - start.yaw)};
+      if (blocked(via) || !leg_free(start, via) || !leg_free(via, goal)) continue;
+      best = length;
+      route = {start, via, goal};
+    }
+  }
+  return route;
 }
 
 class ChairPushTask final : public Task {
@@ -1389,31 +1450,66 @@ class ChairPushTask final : public Task {
     DiscreteDmpParams dmp_params;
     dmp_params.kernels = c.kernels;
     dmp_params.amplitude_scaling = false;
-    const double approach_len = (plan.base_goal.p() - robot0.p()).norm();
-    plan.approach_s = std::max({1.5, approach_len / c.base_speed_m_s,
-                                std::abs(wrap(plan.base_goal.yaw - robot0.yaw)) / 0.5});
-    const Planar goal_unwrapped{plan.base_goal.x, plan.base_goal.y,
-                                robot0.yaw + wrap(plan.base_goal.yaw - robot0.yaw)};
-    DiscreteDmp approach =
-        fit_discrete_dmp(dmp_params,
-                         planar_demo({robot0, goal_unwrapped}, {0.0, plan.approach_s}, dt_s), dt_s)
-            .dmp;
-    std::vector<Planar> via = {plan.estimate.chair};
+    const double half_margin = 0.5 * c.clearance_margin_m;
+    // The approach: the platform clear of the obstacles, the chair and the table.
+    const auto robot_blocked = [&](const Planar& p) {
+      for (const Obstacle& o : plan.estimate.obstacles) {
+        if (obstacle_distance(p.p(), o) < kRobotEnvelopeM + half_margin) return true;
+      }
+      return (p.p() - plan.estimate.chair.p()).norm() <
+                 kPlatformRadiusM + kChairFootprintM + half_margin ||
+             table_distance(p.p(), plan.estimate.table) < kPlatformRadiusM + half_margin;
+    };
+    const std::vector<Planar> approach_route = plan_route(robot0, plan.base_goal, robot_blocked);
+    // The push: the chair clear of the obstacles and table legs, the robot behind it (where it
+    // will stand relative to the chair) clear of the obstacles and the table.
+    const Planar platform_C = plan.estimate.chair.inverse().compose(plan.base_goal);
+    const auto chair_blocked = [&](const Planar& chair) {
+      const Planar robot = chair.compose(platform_C);
+      for (const Obstacle& o : plan.estimate.obstacles) {
+        if (obstacle_distance(chair.p(), o) < kChairFootprintM + half_margin ||
+            obstacle_distance(robot.p(), o) < kRobotEnvelopeM + half_margin) {
+          return true;
+        }
+      }
+      return table_distance(robot.p(), plan.estimate.table) < kPlatformRadiusM + half_margin;
+    };
+    std::vector<Planar> via;
     if (c.path == PathKind::kPlanned) {
-      via.push_back(plan.target.compose({-c.target_depth_m - c.pre_target_m, 0.0, 0.0}));
+      const Planar pre = plan.target.compose({-c.target_depth_m - c.pre_target_m, 0.0, 0.0});
+      via = plan_route(plan.estimate.chair, pre, chair_blocked);
+      if (!via.empty()) via.push_back(plan.target);
+    } else {
+      via = {plan.estimate.chair, plan.target};
     }
-    via.push_back(plan.target);
-    std::vector<double> times = {0.0};
-    for (std::size_t i = 1; i < via.size(); ++i) {
-      const double len = (via[i].p() - via[i - 1].p()).norm();
-      times.push_back(times.back() +
-                      std::max({1.0, 1.875 * len / c.chair_speed_m_s,
-                                std::abs(wrap(via[i].yaw - via[i - 1].yaw)) / 0.4}));
+    if (approach_route.empty() || via.empty()) {
+      result.states.push_back({state_name(StateId::kFailed), 0.0, 0.0});
+      result.status = Status::failed(approach_route.empty() ? "no-collision-free-approach"
+                                                            : "no-collision-free-path");
+      result.metrics = empty_metrics();
+      return result;
     }
+    // Minimum-jerk legs, timed by the platform's and the chair's mean speeds (a minimum-jerk
+    // leg peaks at 1.875 times its mean speed).
+    const auto timed = [](std::vector<Planar>& route, double speed_m_s, double yaw_rate) {
+      std::vector<double> times = {0.0};
+      for (std::size_t i = 1; i < route.size(); ++i) {
+        route[i].yaw = route[i - 1].yaw + wrap(route[i].yaw - route[i - 1].yaw);
+        const double len = (route[i].p() - route[i - 1].p()).norm();
+        times.push_back(times.back() + std::max({1.0, 1.875 * len / speed_m_s,
+                                                 std::abs(route[i].yaw - route[i - 1].yaw) /
+                                                     yaw_rate}));
+      }
+      return times;
+    };
+    std::vector<Planar> approach_via = approach_route;
+    const std::vector<double> approach_times = timed(approach_via, c.base_speed_m_s, 0.5);
+    plan.approach_s = approach_times.back();
+    DiscreteDmp approach =
+        fit_discrete_dmp(dmp_params, planar_demo(approach_via, approach_times, dt_s), dt_s).dmp;
+    const std::vector<double> times = timed(via, c.chair_speed_m_s, 0.4);
     plan.path_s = times.back();
-    const Eigen::MatrixXd path_demo = planar_demo(via, times, dt_s);
-    check_path(c, plan, path_demo);
-    DiscreteDmp path = fit_discrete_dmp(dmp_params, path_demo, dt_s).dmp;
+    DiscreteDmp path = fit_discrete_dmp(dmp_params, planar_demo(via, times, dt_s), dt_s).dmp;
 
     // The world.
     const ChairGeometry geometry = chair_geometry(c.chair_mass_kg);
@@ -1479,6 +1575,11 @@ class ChairPushTask final : public Task {
       m.set(std::string("time_") + state_name(s) + "_s", time);
     }
     m.set("done", plan.state == StateId::kDone ? 1.0 : 0.0);
+    // The base pose ComputeTargetRobotPose chose, in the chair's frame as it was estimated.
+    const Planar base_C = plan.estimate.chair.inverse().compose(plan.base_goal);
+    m.set("base_x_chair_m", base_C.x);
+    m.set("base_y_chair_m", base_C.y);
+    m.set("base_yaw_chair_deg", wrap(base_C.yaw) / kDegToRad);
     if (result.status.is_ok() && plan.state != StateId::kDone) {
       result.status = Status::failed("timeout in " + std::string(state_name(plan.state)));
     }
@@ -1536,13 +1637,14 @@ class ChairPushTask final : public Task {
     query.search_radius_m = 1.4;
     query.xy_step_m = 0.05;
     query.yaw_steps = 36;
-    query.footprint_radius_m = kPlatformRadiusM + c.clearance_margin_m;
+    query.footprint_radius_m = kRobotEnvelopeM + c.clearance_margin_m;
     for (const Obstacle& o : plan.estimate.obstacles) {
       const Eigen::Vector2d half = Eigen::Vector2d::Constant(0.5 * kObstacleSizeM);
       query.obstacles.push_back({o.centre - half, o.centre + half});
     }
     // Behind the chair's back, far enough that the platform stays clear of the table when the
-    // chair is in place, clear of the chair, facing within 60 degrees of its push direction.
+    // chair is in place, clear of the chair, facing within `plan.max_turn_deg` of its push
+    // direction.
     const double behind_m = -(kBackRearM + 0.05);
     const double min_back_m = c.target_depth_m + kPlatformRadiusM + c.clearance_margin_m + 0.05;
     query.admissible = [&](double x, double y, double yaw) {
@@ -1550,7 +1652,7 @@ class ChairPushTask final : public Task {
       if (local.x() > behind_m - kPlatformRadiusM + 0.1) return false;
       if (local.x() > -min_back_m) return false;
       if (local.norm() < kChairFootprintM + kPlatformRadiusM + c.clearance_margin_m) return false;
-      const bool ok = std::abs(wrap(yaw - chair.yaw)) <= 60.0 * kDegToRad;
+      const bool ok = std::abs(wrap(yaw - chair.yaw)) <= c.max_turn_deg * kDegToRad;
       return ok;
     };
     struct Option {
@@ -1576,14 +1678,28 @@ class ChairPushTask final : public Task {
         grasp_W[a].setIdentity();
         grasp_W[a].translation() = Eigen::Vector3d(g.x(), g.y(), g_C.z());
         grasp_W[a].linear() =
-            Eigen::AngleAxisd(chair.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_PH[a];
+            Eigen::AngleAxisd(chair.yaw - (a == 1 ? 1.0 : -1.0) * c.grasp_turn_deg * kDegToRad,
+                              Eigen::Vector3d::UnitZ())
+                .toRotationMatrix() *
+            R_PH[a];
         if (option.hands[a]) targets.push_back({maps[a].get(), grasp_W[a].translation()});
       }
       const std::vector<BasePose> ranked = ranked_base_poses(targets, query, root_z, 40);
       // The first candidate whose hands' full poses (position and orientation) IK reaches with
       // the torso and arm (right_torso_arm / left_torso_arm).
+      if (std::getenv("CHAIR_DEBUG")) {
+        const std::vector<BasePose> all = ranked_base_poses(targets, query, root_z, 100000);
+        for (const BasePose& pose : all) {
+          Eigen::VectorXd qq;
+          if (!on_own_side(option.hands, grasp_W, pose)) continue;
+          if (!ik_reaches(model, q0, option.hands, grasp_W, pose, qq)) continue;
+          const Planar b = chair.inverse().compose({pose.x_m, pose.y_m, pose.yaw_rad});
+          std::printf("FEAS %s %.2f %.2f %.0f %.3f\n", option.name, b.x, b.y, wrap(b.yaw) / kDegToRad, pose.manipulability);
+        }
+      }
       for (const BasePose& pose : ranked) {
         if (pose.manipulability <= best_m) break;
+        if (!on_own_side(option.hands, grasp_W, pose)) continue;
         Eigen::VectorXd q_grasp;
         if (!ik_reaches(model, q0, option.hands, grasp_W, pose, q_grasp)) continue;
         plan.hip_pitch = q_grasp[model.dof_index("hip_pitch").value];
@@ -1601,6 +1717,20 @@ class ChairPushTask final : public Task {
     }
     if (!found) return "no-feasible-grasp";
     return {};
+  }
+
+  // A hand pushes on its own side of the robot: the right hand's grasp right of the platform's
+  // sagittal plane, the left's left of it (a hand reaching across the body pushes weakly and its
+  // arm would sweep the torso).
+  static bool on_own_side(const std::array<bool, 2>& hands,
+                          const std::array<Eigen::Isometry3d, 2>& grasp_W, const BasePose& pose) {
+    const Planar base{pose.x_m, pose.y_m, pose.yaw_rad};
+    for (int a = 0; a < 2; ++a) {
+      if (!hands[a]) continue;
+      const double y = base.inverse_apply(grasp_W[a].translation().head<2>()).y();
+      if ((a == 0 && y > 0.0) || (a == 1 && y < 0.0)) return false;
+    }
+    return true;
   }
 
   static bool ik_reaches(const RobotModel& model, const Eigen::VectorXd& q0,
@@ -1630,7 +1760,6 @@ class ChairPushTask final : public Task {
         params.weights.resize(0);
       }
       const IkResult r = solve_ik(model, data, chain, X_WB.inverse() * grasp_W[a], params, q);
-      if (std::getenv("CHAIR_DEBUG")) std::fprintf(stderr, "ik arm %d: %g m %g rad it %d\n", a, r.position_error_m, r.orientation_error_rad, r.iterations);
       if (r.status != IkStatus::kConverged) return false;
     }
     return true;
@@ -1663,31 +1792,6 @@ class ChairPushTask final : public Task {
     }
     for (const double v : {chair.x, chair.y, robot.x, robot.y}) {
       if (std::abs(v) > 4.0) refuse("chair or robot start outside the room (+-4 m)");
-    }
-  }
-
-  // The chair's path must keep the chair clear of the obstacles (and the pushing robot behind
-  // it too): a path that is not collision-free is refused as a failure before the loop.
-  static void check_path(const ChairPushConfig& c, const ChairPlan& plan,
-                         const Eigen::MatrixXd& demo) {
-    const Planar platform_C = plan.estimate.chair.inverse().compose(plan.base_goal);
-    for (Eigen::Index i = 0; i < demo.rows(); i += 10) {
-      const Planar chair{demo(i, 0), demo(i, 1), demo(i, 2)};
-      const Planar robot = chair.compose(platform_C);
-      for (const Obstacle& o : plan.estimate.obstacles) {
-        if (obstacle_distance(chair.p(), o) < kChairFootprintM + 0.5 * c.clearance_margin_m ||
-            obstacle_distance(robot.p(), o) < kPlatformRadiusM + 0.5 * c.clearance_margin_m) {
-          throw InputError(
-              "obstacle.layout " + choice_name(kLayouts, c.layout) +
-              ": the chair's path to the table passes an obstacle; the task plans a straight "
-              "path and no detour (move the obstacle or the chair)");
-        }
-      }
-      if (table_distance(robot.p(), plan.estimate.table) < kPlatformRadiusM) {
-        throw InputError(
-            "the pushing robot would drive into the table (target.depth_m too deep for "
-            "the base pose)");
-      }
     }
   }
 
