@@ -144,6 +144,14 @@ void World::update_sensors() {
       f_W += f;
       tau_W += tau + (p_WPivot - p_WS).cross(f);
     }
+    // External forces on tool links (add_link_force): at the centre of mass, with their torque.
+    if (mb.has_link_forces_) {
+      for (const int link : s.tool_links) {
+        const Eigen::Vector3d f = mb.link_force_W_.col(link);
+        f_W += f;
+        tau_W += (mb.com_pose(link).translation() - p_WS).cross(f) + mb.link_torque_W_.col(link);
+      }
+    }
     // Weight minus rate of change of momentum of each tool link, from this step's and the last
     // step's velocities (Bullet integrates v += a dt before x += v dt, so the difference is the
     // step's acceleration): m (g - a) at the COM, and -(I w' + w x I w) about it.

@@ -142,4 +142,27 @@ void MultiBody::apply_joint_torques() {
   tau_commanded_.setZero();
 }
 
+void MultiBody::apply_link_forces() {
+  if (!has_link_forces_) return;
+  for (int link = 0; link < num_links(); ++link) {
+    const btVector3 f = to_bt(Eigen::Vector3d(link_force_W_.col(link)));
+    const btVector3 tau = to_bt(Eigen::Vector3d(link_torque_W_.col(link)));
+    const int b = bullet_link(link);
+    if (b < 0) {
+      body_->addBaseForce(f);
+      body_->addBaseTorque(tau);
+    } else {
+      body_->addLinkForce(b, f);
+      body_->addLinkTorque(b, tau);
+    }
+  }
+}
+
+void MultiBody::clear_link_forces() {
+  if (!has_link_forces_) return;
+  link_force_W_.setZero();
+  link_torque_W_.setZero();
+  has_link_forces_ = false;
+}
+
 }  // namespace tandem

@@ -192,6 +192,8 @@ MultiBodyHandle World::add_multibody(const UrdfModel& model, const Eigen::Isomet
   for (const auto& constraint : mb->limits_) w.addMultiBodyConstraint(constraint.get());
   mb->tau_commanded_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(mb->dof_links_.size()));
   mb->tau_applied_ = mb->tau_commanded_;
+  mb->link_force_W_ = Eigen::Matrix3Xd::Zero(3, static_cast<Eigen::Index>(n));
+  mb->link_torque_W_ = mb->link_force_W_;
   mb->scratch_ = std::make_unique<detail::KinematicsScratch>(num_links);
   mb->refresh_kinematics();
   multibodies_.push_back(std::move(mb));

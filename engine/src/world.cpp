@@ -182,7 +182,8 @@ BodyHandle World::add_compound_body(std::string name,
   for (const auto& part : parts) {
     require(part != nullptr && !part->triangles.empty(),
             "compound body '" + name + "': empty part");
-    compound->addChildShape(btTransform::getIdentity(), impl_->keep(detail::make_convex_hull(*part)));
+    compound->addChildShape(btTransform::getIdentity(),
+                            impl_->keep(detail::make_convex_hull(*part)));
     const int offset = static_cast<int>(merged->vertices_m.size());
     merged->vertices_m.insert(merged->vertices_m.end(), part->vertices_m.begin(),
                               part->vertices_m.end());
@@ -361,13 +362,37 @@ bool World::is_held(GraspHandle grasp) const {
   return grasps_.at(static_cast<std::size_t>(grasp.index))->active;
 }
 
+void World::add_link_force(MultiBodyHandle robot, int link, const Eigen::Vector3d& F_W,
+                           const Eigen::Vector3d& p_W) {
+  // The messages are made only on failure: a valid call allocates nothing.
+  if (robot.index < 0 || robot.index >= num_multibodies()) {
+    throw InputError("add_link_force: no multibody " + format_double(robot.index));
+  }
+  MultiBody& mb = multibody(robot);
+  if (link < 0 || link >= mb.num_links()) {
+    throw InputError("add_link_force: link " + format_double(link) + " out of range for '" +
+                     mb.name() + "'");
+  }
+  if (!F_W.allFinite() || !p_W.allFinite()) {
+    throw InputError("add_link_force: force and point on '" + mb.name() + "' must be finite");
+  }
+  const Eigen::Vector3d p_WC = mb.com_pose(link).translation();
+  mb.link_force_W_.col(link) += F_W;
+  mb.link_torque_W_.col(link) += (p_W - p_WC).cross(F_W);
+  mb.has_link_forces_ = true;
+}
+
 bool World::step() {
   if (diverged()) return false;
-  for (auto& mb : multibodies_) mb->apply_joint_torques();
+  for (auto& mb : multibodies_) {
+    mb->apply_joint_torques();
+    mb->apply_link_forces();
+  }
   impl_->world->stepSimulation(params_.step_s, 0, params_.step_s);
   for (auto& mb : multibodies_) mb->body_->clearForcesAndTorques();
   ++steps_;
   update_sensors();
+  for (auto& mb : multibodies_) mb->clear_link_forces();
   check_divergence();
   return !diverged();
 }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "input_error_message.hpp"
 #include "tandem/engine/world.hpp"
 
 namespace tandem {
@@ -193,6 +194,79 @@ TEST(FtSensor, ToolPressedOnATableReadsContactPlusWeight) {
   // The resting contact's impulses balance to the solver's tolerance (1e-3 of the load).
   EXPECT_NEAR(f_W.z(), push_n + 1.0 * kG, 1e-3 * (push_n + kG)) << f_W.transpose();
   EXPECT_LT(f_W.head<2>().norm(), 1e-3 * (push_n + kG));
+}
+
+// World::add_link_force on the tool: the free slide (no gravity) accelerates at a = F_x / (1 + m)
+// along its axis (the joint carries the other components and the moment), and the sensor reads the
+// external force minus the tool's m a, with the moments of both about S.
+TEST(FtSensor, ExternalForceOnTheToolIsReadWithItsMoment) {
+  const double tool_kg = 0.5;
+  World world(WorldParams{.gravity_W = Eigen::Vector3d::Zero()});
+  const MultiBodyHandle h =
+      world.add_multibody(slide_with_tool("prismatic", "1 0 0", tool_kg, "0.1 0.02 -0.05"),
+                          Eigen::Isometry3d::Identity(), true);
+  MultiBody& mb = world.multibody(h);
+  const int tool = mb.link_index("tool");
+  const Eigen::Isometry3d X_LS = sensor_frame();
+  const SensorHandle sensor = world.add_ft_sensor(h, tool, X_LS);
+  const Eigen::Vector3d F_W(6.0, 2.0, -3.0);
+  const Eigen::Vector3d r_W(0.1, -0.05, 0.2);  // from the tool's centre of mass to the point
+  const Eigen::Vector3d a_W(F_W.x() / (1.0 + tool_kg), 0.0, 0.0);
+  for (int i = 0; i < 100; ++i) {
+    world.add_link_force(h, tool, F_W, mb.com_pose(tool).translation() + r_W);
+    ASSERT_TRUE(world.step());
+    const Eigen::Isometry3d X_WS = mb.link_pose(tool) * X_LS;
+    const Eigen::Vector3d c_W = mb.com_pose(tool).translation() - X_WS.translation();
+    const Wrench& F_S = world.sensor_wrench(sensor);
+    const Eigen::Vector3d f_W = F_W - tool_kg * a_W;
+    const Eigen::Vector3d tau_W = (c_W + r_W).cross(F_W) - c_W.cross(tool_kg * a_W);
+    // As for a joint force: a prismatic joint's velocity difference is exactly a dt, up to the
+    // rounding of velocities ~0.4 m/s (1e-16 relative, / dt): 1e-9.
+    EXPECT_LT((X_WS.linear() * F_S.head<3>() - f_W).norm(), 1e-9) << "step " << i;
+    EXPECT_LT((X_WS.linear() * F_S.tail<3>() - tau_W).norm(), 1e-9) << "step " << i;
+  }
+  EXPECT_NEAR(mb.joint_velocities()[0], a_W.x() * 0.1, 1e-12);
+}
+
+// A force on a link proximal to the sensor (the carriage) is not on the tool: the sensor reads only
+// the tool's inertia, -m a. The force acts for one step only: the slide then coasts, and reads 0.
+TEST(FtSensor, ExternalForceOffTheToolIsFeltOnlyThroughTheMotionAndLastsOneStep) {
+  const double tool_kg = 0.5;
+  const double dt = 1e-3;
+  World world(WorldParams{.step_s = dt, .gravity_W = Eigen::Vector3d::Zero()});
+  const MultiBodyHandle h = world.add_multibody(
+      slide_with_tool("prismatic", "1 0 0", tool_kg, "0 0 0"), Eigen::Isometry3d::Identity(), true);
+  MultiBody& mb = world.multibody(h);
+  const int carriage = mb.link_index("carriage");
+  const int tool = mb.link_index("tool");
+  const SensorHandle sensor = world.add_ft_sensor(h, tool, Eigen::Isometry3d::Identity());
+  const Eigen::Vector3d F_W(4.5, 0.0, 0.0);
+  // Two calls before one step sum.
+  world.add_link_force(h, carriage, 0.5 * F_W, mb.com_pose(carriage).translation());
+  world.add_link_force(h, carriage, 0.5 * F_W, mb.com_pose(carriage).translation());
+  ASSERT_TRUE(world.step());
+  const double a = F_W.x() / (1.0 + tool_kg);
+  const Eigen::Vector3d f_W = mb.link_pose(tool).linear() * world.sensor_wrench(sensor).head<3>();
+  // Rounding only (see above).
+  EXPECT_LT((f_W - Eigen::Vector3d(-tool_kg * a, 0.0, 0.0)).norm(), 1e-9) << f_W.transpose();
+  EXPECT_NEAR(mb.joint_velocities()[0], a * dt, 1e-15);
+  for (int i = 0; i < 10; ++i) ASSERT_TRUE(world.step());
+  EXPECT_NEAR(mb.joint_velocities()[0], a * dt, 1e-15);  // no force, no damping: it coasts
+  EXPECT_LT(world.sensor_wrench(sensor).norm(), 1e-9);
+}
+
+TEST(FtSensor, ExternalForceOnAnUnknownLinkIsRefused) {
+  World world;
+  const MultiBodyHandle h = world.add_multibody(slide_with_tool("prismatic", "1 0 0", 0.5, "0 0 0"),
+                                                Eigen::Isometry3d::Identity(), true);
+  EXPECT_EQ(test::message_of([&] {
+              world.add_link_force(h, 7, Eigen::Vector3d::UnitX(), Eigen::Vector3d::Zero());
+            }),
+            "add_link_force: link 7 out of range for 'slide'");
+  EXPECT_EQ(test::message_of([&] {
+              world.add_link_force(h, 1, Eigen::Vector3d(NAN, 0, 0), Eigen::Vector3d::Zero());
+            }),
+            "add_link_force: force and point on 'slide' must be finite");
 }
 
 TEST(FtSensor, GravityWrenchIsWeightAndItsMoment) {

@@ -92,6 +92,8 @@ class MultiBody {
   MultiBody() = default;
   void refresh_kinematics();   // link frames and collider transforms from q; allocates nothing
   void apply_joint_torques();  // saturated commands and damping, before each step
+  void apply_link_forces();    // World::add_link_force() of the coming step, before each step
+  void clear_link_forces();    // after the step and its sensor readings
 
   std::string name_;
   UrdfModel model_;
@@ -106,6 +108,11 @@ class MultiBody {
   std::vector<double> dof_effort_;  // 0: no limit
   Eigen::VectorXd tau_commanded_;   // summed add_joint_torques() of the coming step
   Eigen::VectorXd tau_applied_;
+  // External forces of the coming step per model link (World::add_link_force): the force at the
+  // link's centre of mass and the torque about it, both in W.
+  Eigen::Matrix3Xd link_force_W_;
+  Eigen::Matrix3Xd link_torque_W_;
+  bool has_link_forces_ = false;
   std::unique_ptr<detail::KinematicsScratch> scratch_;  // refresh_kinematics() arrays
 };
 

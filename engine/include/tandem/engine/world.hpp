@@ -215,6 +215,15 @@ class World {
   void release(GraspHandle grasp);
   bool is_held(GraspHandle grasp) const;
 
+  /// An external force F_W [N] in W on `link` (a model link index) of `robot`, acting at the
+  /// point p_W [m] in W (its moment about the link's centre of mass is added as a torque), for the
+  /// next step only: forces added between two steps sum, and step() clears them. A push by a
+  /// person or a scripted disturbance; an F/T sensor reads it when `link` is on its tool (the
+  /// sensor's link or distal to it), and only through the arm's motion otherwise. Allocates
+  /// nothing. Throws InputError for a link out of range or a non-finite force or point.
+  void add_link_force(MultiBodyHandle robot, int link, const Eigen::Vector3d& F_W,
+                      const Eigen::Vector3d& p_W);
+
   /// A force/torque sensor on `link` of `robot` with frame S at X_LS in the link frame. The
   /// tool is `link` with every link distal to it and the bodies welded to those by grasps; the
   /// sensor reads what a real one between the tool and the rest of the arm reads: the wrench
@@ -225,10 +234,13 @@ class World {
   /// m g, pointing down; a table pushing the tool up reads an upward force):
   ///
   ///   F = sum of contact forces on tool links (impulse / dt)
+  ///     + sum of the external forces on tool links of the step (add_link_force)
   ///     + sum of grasp weld forces on tool links (constraint impulse / dt; they carry the
   ///       grasped bodies' weight, contacts and inertia)
   ///     + sum over tool links of m_i (g - a_i)
-  ///   tau = the moments of those forces about S's origin - sum of (I_i w_i' + w_i x I_i w_i)
+  ///   tau = the moments of those forces about S's origin (an external force's about the link's
+  ///     centre of mass at the step's end, plus its torque about it)
+  ///     - sum of (I_i w_i' + w_i x I_i w_i)
   ///
   /// with a_i the acceleration of link i's centre of mass and w_i its angular velocity, the
   /// rates taken between the velocities of this step and the last (Bullet's semi-implicit Euler
