@@ -35,6 +35,7 @@
 #include "tandem/engine/trace_recorder.hpp"
 #include "tandem/engine/triangle_mesh.hpp"
 #include "tandem/primitives/basis.hpp"
+#include "tandem/primitives/coaching.hpp"
 #include "tandem/primitives/dmp_fit.hpp"
 #include "tandem/primitives/force_adaptation.hpp"
 #include "tandem/primitives/frequency.hpp"
@@ -53,6 +54,7 @@ namespace {
 enum class RobotKind { kLwr, kArmar3 };
 enum class SurfaceShape { kFlat, kTilted, kCurved, kWavy };
 enum class ReferenceShape { kConstant, kSine };
+enum class CoachMode { kNone, kForce, kGesture };
 
 const ChoiceTable<RobotKind> kRobots{{"lwr", RobotKind::kLwr}, {"armar3", RobotKind::kArmar3}};
 const ChoiceTable<SurfaceShape> kSurfaces{{"flat", SurfaceShape::kFlat},
@@ -61,6 +63,8 @@ const ChoiceTable<SurfaceShape> kSurfaces{{"flat", SurfaceShape::kFlat},
                                           {"wavy", SurfaceShape::kWavy}};
 const ChoiceTable<ReferenceShape> kReferences{{"constant", ReferenceShape::kConstant},
                                               {"sine", ReferenceShape::kSine}};
+const ChoiceTable<CoachMode> kCoachModes{
+    {"none", CoachMode::kNone}, {"force", CoachMode::kForce}, {"gesture", CoachMode::kGesture}};
 const ChoiceTable<ForceAdaptationMethod> kMethods{
     {"velocity-resolved", ForceAdaptationMethod::kVelocityResolved},
     {"direct", ForceAdaptationMethod::kDirect},
@@ -101,6 +105,8 @@ constexpr double kLostTrackM = 0.05;
 constexpr int kContactTicks = 3;
 // Cells of the wiped-area grid [m].
 constexpr double kCellM = 0.005;
+// The gesture's marker is held this far to the side (+y of W) of the path, clear of the arm [m].
+constexpr double kMarkerAsideM = 0.15;
 
 struct TableWipeConfig {
   WorldConfig world;
@@ -140,7 +146,46 @@ struct TableWipeConfig {
   ImpedanceConfig impedance;
   double goal_force_rms_n = 0.0;
   double goal_contact = 0.0;
+  CoachMode coach_mode = CoachMode::kNone;
+  int coach_first_period = 0;
+  int coach_periods = 0;
+  double coach_center_deg = 0.0;
+  double coach_width_deg = 0.0;
+  double coach_force_n = 0.0;
+  double coach_dead_zone_n = 0.0;
+  double coach_gain_per_n = 0.0;
+  double coach_marker_offset_m = 0.0;
+  double coach_gesture_scale = 0.0;
+  double guard_kernels = 0.0;
+
+  bool coached(int period) const {
+    return coach_mode != CoachMode::kNone && period >= coach_first_period &&
+           period < coach_first_period + coach_periods;
+  }
 };
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// Signed angular distance of phi from centre, in (-pi, pi].
+double phase_offset(double phi, double centre) {
+  double d = std::fmod(phi - centre, 2.0 * std::numbers::pi);
+  if (d > std::numbers::pi) d -= 2.0 * std::numbers::pi;
+  if (d <= -std::numbers::pi) d += 2.0 * std::numbers::pi;
+  return d;
+}
+
+// Whether DMP phase phi is in the coached window, and the tutor's push profile there (a cos^2 bump
+// from 0 at the window's edges to 1 at its centre).
+double coach_window_bump(const TableWipeConfig& c, double phi) {
+  const double width_rad = c.coach_width_deg * kDeg;
+  const double d = phase_offset(phi, c.coach_center_deg * kDeg);
+  if (std::abs(d) > 0.5 * width_rad) return 0.0;
+  const double b = std::cos(std::numbers::pi * d / width_rad);
+  return b * b;
+}
+bool in_coach_window(const TableWipeConfig& c, double phi) {
+  return std::abs(phase_offset(phi, c.coach_center_deg * kDeg)) <= 0.5 * c.coach_width_deg * kDeg;
+}
 
 ParamBinding<TableWipeConfig> make_binding() {
   using C = TableWipeConfig;
@@ -227,6 +272,34 @@ ParamBinding<TableWipeConfig> make_binding() {
          "goal: RMS force error over the last period at most this");
   b.real("goal.contact_fraction", &C::goal_contact, 0.95, ParamRange::closed(0.0, 1.0), "",
          "goal: the pad touches the table over at least this fraction of the last period");
+  b.choice("coach.mode", &C::coach_mode, kCoachModes, CoachMode::kNone,
+           "coaching (P1 V) of the path along x: none; force, a tutor pushes the tool along x over "
+           "the coached window (the arm feels it only through its wrist sensor); gesture, a marker "
+           "held beside the path beyond the hand over the window repels the path (P1 eq 19)");
+  b.integer("coach.first_period", &C::coach_first_period, 2, ParamRange::closed(1, 1000),
+            "first coached wiping period (counted from 0 at the first contact); the one before is "
+            "the reference of path_change_*");
+  b.integer("coach.periods", &C::coach_periods, 2, ParamRange::closed(1, 1000),
+            "coached periods; the last period of the run must be uncoached");
+  b.real("coach.center_deg", &C::coach_center_deg, 90.0, ParamRange::closed(0.0, 360.0), "deg",
+         "DMP phase at the centre of the coached window");
+  b.real("coach.width_deg", &C::coach_width_deg, 60.0, {0.0, 180.0, true, false}, "deg",
+         "width of the coached window of phases");
+  b.real("coach.force_n", &C::coach_force_n, 15.0, ParamRange::closed(-100.0, 100.0), "N",
+         "peak push of the tutor along x of W (force mode; a cos^2 bump over the window)");
+  b.real("coach.dead_zone_n", &C::coach_dead_zone_n, 3.0, non_negative, "N",
+         "dead zone of the wrist's x force (P1 eq 18): separates the push from the table's "
+         "friction (0.3 x 6 N) and the tool's inertia");
+  b.real("coach.gain_per_n", &C::coach_gain_per_n, 0.15, positive, "1/N",
+         "k_F of P1 eq 18, forcing-term units per N beyond the dead zone");
+  b.real("coach.marker_offset_m", &C::coach_marker_offset_m, 0.03, {0.01, 0.1, false, true}, "m",
+         "gesture: the tutor brings the marker this close to the hand along x at the window's "
+         "centre (from the field's 0.1 m radius at its edges)");
+  b.real("coach.gesture_scale", &C::coach_gesture_scale, 2.0, positive, "",
+         "overall scale of the P1 eq 19 field (the paper's is 1/40)");
+  b.real("metric.guard_kernels", &C::guard_kernels, 1.0, ParamRange::closed(0.0, 1.0), "",
+         "path_change_outside_m leaves out phases this many kernel spacings (2 pi / dmp.kernels) "
+         "beyond either edge of the window");
   return b;
 }
 
@@ -297,11 +370,20 @@ class WipeController final : public ArmController {
         workspace_(dmp_.make_workspace()),
         activation_(dmp_.kernels()),
         adaptation_(dmp_, adaptation_params(c, method)),
+        coaching_(dmp_),
+        coach_error_(Eigen::VectorXd::Zero(2)),
         no_velocity_coupling_(Eigen::VectorXd::Zero(2)),
         acceleration_coupling_(Eigen::VectorXd::Zero(2)),
         goal_(dmp_.goal()),
         X_WT0_(X_WT0),
-        z_(X_WT0.translation().z()) {}
+        z_(X_WT0.translation().z()) {
+    push_params_.gain_per_n = c.coach_gain_per_n;
+    push_params_.dead_zone_n = Eigen::Vector3d::Constant(c.coach_dead_zone_n);
+    push_params_.enabled = Eigen::Matrix<bool, 3, 1>(true, false, false);  // coach x only
+    push_params_.validate();
+    field_.scale = c.coach_gesture_scale;
+    field_.validate();
+  }
 
   double desired_n(double t) const {
     if (c_.reference == ReferenceShape::kConstant) return c_.force_n;
@@ -348,11 +430,14 @@ class WipeController final : public ArmController {
     const double t = static_cast<double>(o.tick - wipe_start_tick_) * dt_s_;
     desired_now_n_ = desired_n(t);
     previous_phase_ = state_.phase_rad;
+    previous_x_m_ = state_.y[0];
     dmp_.basis().evaluate(state_.phase_rad, activation_);
     adaptation_.step(dmp_, state_, activation_, desired_now_n_, measured_n_, dt_s_);
+    coach(o);
     acceleration_coupling_[1] = adaptation_.acceleration_feedback(desired_now_n_, measured_n_);
     dmp_.step(state_, dt_s_, workspace_, activation_, no_velocity_coupling_,
               acceleration_coupling_);
+    if (state_.phase_rad < previous_phase_) ++period_;
     command.X_WT.translation() << state_.y[0], X_WT0_.translation().y(), state_.y[1];
     command.V_WT_W[0] = dmp_.omega_rad_per_s() * state_.z[0];
     command.V_WT_W[2] = dmp_.omega_rad_per_s() * state_.z[1];
@@ -360,6 +445,13 @@ class WipeController final : public ArmController {
   }
 
   bool in_contact() const { return in_contact_; }
+  // The wiping period (0 from the first contact) and the DMP's phase of the last command.
+  int period() const { return period_; }
+  double phase_rad() const { return state_.phase_rad; }
+  // The phase of the command the observed TCP followed (the one before this tick's).
+  double observed_phase_rad() const { return previous_phase_; }
+  // The coaching error of this tick along x (P1 eq 17), forcing-term units.
+  double coach_error() const { return coach_error_[0]; }
   bool out_of_reach() const { return out_of_reach_; }
   double lowest_z_m() const { return z_; }
   // A new wiping period began at this tick (the DMP's phase wrapped through 2 pi).
@@ -369,6 +461,8 @@ class WipeController final : public ArmController {
   double desired_now_n() const { return desired_now_n_; }
   const Eigen::Vector3d& tcp_W() const { return tcp_W_; }
   double desired_x() const { return state_.y[0]; }
+  // The x of the command the observed TCP followed.
+  double observed_desired_x() const { return previous_x_m_; }
   double desired_z() const { return state_.y[1]; }
   // The DMP as adapted so far, and its state when the wiping began (at the table's height).
   const PeriodicDmp& dmp() const { return dmp_; }
@@ -389,6 +483,23 @@ class WipeController final : public ArmController {
     return adapt;
   }
 
+  // P1 V: the tutor's push as the wrist reads it (the force on the tool along x beyond the dead
+  // zone, eq 18) or the marker's repulsive field (eq 19, along x, away from the marker) is the
+  // learning error of the x weights (eq 17); the height weights stay the force adaptation's.
+  void coach(const ArmObservation& o) {
+    coach_error_[0] = 0.0;
+    if (c_.coach_mode == CoachMode::kForce && o.coaching) {
+      tutor_force_n_ = -o.F_env_W.head<3>();
+      force_coaching_error(push_params_, tutor_force_n_, push_error_);
+      coach_error_[0] = push_error_.x();
+    } else if (c_.coach_mode == CoachMode::kGesture && o.marker_seen) {
+      const double x_m = o.X_WTcp.translation().x();
+      const double away = x_m >= o.p_WMarker_W.x() ? 1.0 : -1.0;
+      coach_error_[0] = away * gesture_field_error(field_, std::abs(x_m - o.p_WMarker_W.x()), true);
+    }
+    if (coach_error_[0] != 0.0) coaching_.step(dmp_, activation_, coach_error_);
+  }
+
   const TableWipeConfig& c_;
   double dt_s_;
   bool tare_;
@@ -399,6 +510,13 @@ class WipeController final : public ArmController {
   PeriodicDmpWorkspace workspace_;
   BasisActivation activation_;
   ForceAdaptation adaptation_;
+  Coaching coaching_;
+  ForceCoachingParams push_params_;
+  GestureFieldParams field_;
+  Eigen::VectorXd coach_error_;
+  Eigen::Vector3d tutor_force_n_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d push_error_ = Eigen::Vector3d::Zero();
+  int period_ = 0;
   Eigen::VectorXd no_velocity_coupling_;
   Eigen::VectorXd acceleration_coupling_;
   Eigen::VectorXd goal_;
@@ -410,22 +528,108 @@ class WipeController final : public ArmController {
   double contact_time_s_ = -1.0;
   std::int64_t wipe_start_tick_ = 0;
   double previous_phase_ = 0.0;
+  double previous_x_m_ = 0.0;
   double measured_n_ = 0.0;
   double desired_now_n_ = 0.0;
   Eigen::Vector3d tcp_W_ = Eigen::Vector3d::Zero();
+};
+
+// The Bullet world with the tutor of P1 V in it. Over the coached periods the tutor watches the
+// arm's rhythm (its DMP phase) and, over the window of phases, pushes its tool along x (a force on
+// the tool link at its origin, World::add_link_force, which only the wrist sensor reads) or moves
+// the marker body along with the hand, beside it (+y, clear of the arm) and beyond it along x
+// (away from the path's centre): from the field's radius at the window's edges in to
+// coach.marker_offset_m at its centre (the push's cos^2 profile), so that the repulsion of P1 eq 19
+// fades to zero at the edges. Otherwise the marker is parked out of sight. The arm also observes
+// that a tutor is coaching (P1's button).
+class TutorWorld final : public EpisodeWorld {
+ public:
+  TutorWorld(const TableWipeConfig& c, BulletArmsWorld& world, const WipeController& arm,
+             MultiBodyHandle robot, int tool_link, BodyHandle marker, double path_centre_x_m)
+      : c_(c),
+        world_(world),
+        arm_(arm),
+        robot_(robot),
+        tool_link_(tool_link),
+        marker_(marker),
+        path_centre_x_m_(path_centre_x_m) {
+    if (marker_.index >= 0) X_WMarkerParked_ = world_.scene().world().body_pose(marker_);
+    X_WMarker_ = X_WMarkerParked_;
+  }
+
+  Plant plant() const override { return world_.plant(); }
+  int arms() const override { return world_.arms(); }
+  void observe(int arm, ArmObservation& o) override {
+    world_.observe(arm, o);
+    o.coaching = coaching();
+    o.marker_seen = marker_shown_;
+    if (marker_shown_) o.p_WMarker_W = X_WMarker_.translation();
+  }
+  void command(int arm, const ArmCommand& command) override { world_.command(arm, command); }
+  void step() override {
+    World& world = world_.scene().world();
+    push_n_ = 0.0;
+    const bool now = coaching();
+    if (now && c_.coach_mode == CoachMode::kForce) {
+      push_n_ = c_.coach_force_n * coach_window_bump(c_, arm_.phase_rad());
+      if (push_n_ != 0.0) {
+        world.add_link_force(robot_, tool_link_, Eigen::Vector3d(push_n_, 0.0, 0.0),
+                             world.multibody(robot_).link_pose(tool_link_).translation());
+      }
+    }
+    const bool show =
+        now && c_.coach_mode == CoachMode::kGesture && in_coach_window(c_, arm_.phase_rad());
+    if (show) {
+      const Eigen::Vector3d& hand_W = arm_.tcp_W();
+      const double radius_m = GestureFieldParams{}.radius_m;
+      const double distance_m = radius_m - (radius_m - c_.coach_marker_offset_m) *
+                                               coach_window_bump(c_, arm_.phase_rad());
+      X_WMarker_.translation() << hand_W.x() +
+                                      std::copysign(distance_m, hand_W.x() - path_centre_x_m_),
+          hand_W.y() + kMarkerAsideM, hand_W.z();
+      world.set_body_pose(marker_, X_WMarker_);
+    } else if (marker_shown_) {
+      X_WMarker_ = X_WMarkerParked_;
+      world.set_body_pose(marker_, X_WMarker_);
+    }
+    marker_shown_ = show;
+    world_.step();
+  }
+  const Status& status() const override { return world_.status(); }
+  const World* bullet_world() const override { return world_.bullet_world(); }
+
+  // The tutor's push along x of W in the last physics step [N].
+  double push_n() const { return push_n_; }
+  bool marker_shown() const { return marker_shown_; }
+
+ private:
+  bool coaching() const { return arm_.in_contact() && c_.coached(arm_.period()); }
+
+  const TableWipeConfig& c_;
+  BulletArmsWorld& world_;
+  const WipeController& arm_;
+  MultiBodyHandle robot_;
+  int tool_link_;
+  BodyHandle marker_;
+  double path_centre_x_m_;
+  Eigen::Isometry3d X_WMarkerParked_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d X_WMarker_ = Eigen::Isometry3d::Identity();
+  bool marker_shown_ = false;
+  double push_n_ = 0.0;
 };
 
 // Per wiping period: the force error and whether the pad touches the table; the wiped area.
 class WipeHooks final : public EpisodeHooks {
  public:
   WipeHooks(const TableWipeConfig& c, const WipeRobot& robot, TraceRecorder& trace,
-            BulletArmsWorld& world, const WipeController& arm,
+            BulletArmsWorld& world, const WipeController& arm, const TutorWorld& tutor,
             const Eigen::Vector3d& table_centre_W, double path_half_m,
-            const Eigen::Vector2d& footprint_half_W, bool holds_sponge)
+            const Eigen::Vector2d& footprint_half_W, bool holds_sponge, int phase_bins)
       : c_(c),
         trace_(trace),
         world_(world),
         arm_(arm),
+        tutor_(tutor),
         holds_sponge_(holds_sponge),
         pad_(holds_sponge ? BodyRef(world.scene().body("sponge"))
                           : BodyRef(world.scene().robot(robot.name),
@@ -435,7 +639,9 @@ class WipeHooks final : public EpisodeHooks {
                                         .link_index(robot.tool_link))),
         table_(world.scene().body("table")),
         footprint_half_(footprint_half_W),
-        cycles_(c.periods, {"force_rms_n", "force_max_abs_error_n", "contact_fraction"}) {
+        cycles_(c.periods, {"force_rms_n", "force_max_abs_error_n", "contact_fraction"}),
+        reference_path_(static_cast<std::size_t>(phase_bins)),
+        last_path_(static_cast<std::size_t>(phase_bins)) {
     col_x_ = trace.add_column("tcp_x_m");
     col_z_ = trace.add_column("tcp_z_m");
     col_desired_x_ = trace.add_column("desired_x_m");
@@ -443,6 +649,11 @@ class WipeHooks final : public EpisodeHooks {
     col_force_ = trace.add_column("force_n");
     col_reference_ = trace.add_column("force_desired_n");
     col_contact_ = trace.add_column("contact");
+    if (c.coach_mode != CoachMode::kNone) {
+      col_push_ = trace.add_column("tutor_force_x_n");
+      col_coach_ = trace.add_column("coach_error");
+      col_phase_ = trace.add_column("phase_rad");
+    }
     // The wiped-area grid over the table around the wiping path.
     const Eigen::Vector2d half(path_half_m + 2.0 * footprint_half_.x(), 2.0 * footprint_half_.y());
     grid_origin_ = table_centre_W.head<2>() - half;
@@ -461,9 +672,18 @@ class WipeHooks final : public EpisodeHooks {
       trace_.set(col_force_, arm_.measured_n());
       trace_.set(col_reference_, arm_.in_contact() ? arm_.desired_now_n() : 0.0);
       trace_.set(col_contact_, touching ? 1.0 : 0.0);
+      if (col_push_ >= 0) {
+        trace_.set(col_push_, tutor_.push_n());
+        trace_.set(col_coach_, arm_.coach_error());
+        trace_.set(col_phase_, arm_.observed_phase_rad());
+      }
     }
     if (!arm_.in_contact()) return Status::ok();
     if (arm_.period_wrapped() && ticks_ > 0) close_period();
+    // The TCP followed the command of the tick before: at a wrap, the end of the last period.
+    const int observed_period = arm_.period_wrapped() ? period_ - 1 : period_;
+    sample_path(observed_period + arm_.observed_phase_rad() / (2.0 * std::numbers::pi),
+                arm_.tcp_W().x(), arm_.observed_desired_x());
     if (period_ < c_.periods) {
       const double error = arm_.desired_now_n() - arm_.measured_n();
       error_.add(error);
@@ -488,6 +708,35 @@ class WipeHooks final : public EpisodeHooks {
     return static_cast<double>(std::count(wiped_.begin(), wiped_.end(), 1)) * kCellM * kCellM;
   }
 
+  // The largest change of the path along x between the last period and the reference period
+  // (the one before coaching) over the phase bins seen in both: inside the coached window, and
+  // outside it beyond the guard (metric.guard_kernels kernel spacings past either edge); the bins
+  // in the guard count for neither. Of the TCP (tcp = true) or of the DMP's command.
+  struct PathChange {
+    double inside_m = 0.0;
+    double outside_m = 0.0;
+  };
+  PathChange path_change(bool tcp) const {
+    PathChange change;
+    const double half_rad = 0.5 * c_.coach_width_deg * kDeg;
+    const double guard_rad = c_.guard_kernels * 2.0 * std::numbers::pi / c_.kernels;
+    const auto bins = static_cast<double>(last_path_.size());
+    for (std::size_t i = 0; i < last_path_.size(); ++i) {
+      const PathSample& a = reference_path_[i];
+      const PathSample& b = last_path_[i];
+      if (!a.seen || !b.seen) continue;
+      const double phi = 2.0 * std::numbers::pi * (static_cast<double>(i) + 0.5) / bins;
+      const double d = std::abs(phase_offset(phi, c_.coach_center_deg * kDeg));
+      const double moved = tcp ? std::abs(b.tcp_x_m - a.tcp_x_m) : std::abs(b.dmp_x_m - a.dmp_x_m);
+      if (d <= half_rad) {
+        change.inside_m = std::max(change.inside_m, moved);
+      } else if (d > half_rad + guard_rad) {
+        change.outside_m = std::max(change.outside_m, moved);
+      }
+    }
+    return change;
+  }
+
  private:
   void close_period() {
     if (period_ < c_.periods) {
@@ -501,6 +750,33 @@ class WipeHooks final : public EpisodeHooks {
     error_.clear();
     touching_ = 0;
     ticks_ = 0;
+  }
+
+  // The path at the centres of the phase bins of the reference and the last period, linearly
+  // interpolated between this tick's sample and the last one (at `turns`, periods and fraction of
+  // a period since the first contact).
+  void sample_path(double turns, double tcp_x_m, double dmp_x_m) {
+    const auto bins = static_cast<double>(last_path_.size());
+    if (has_previous_ && turns > previous_turns_) {
+      // Bin centres in (previous_turns_, turns]: u_k = (k + 0.5) / bins.
+      const double first = std::floor(previous_turns_ * bins - 0.5) + 1.0;
+      for (double k = first; (k + 0.5) / bins <= turns; k += 1.0) {
+        const double u = (k + 0.5) / bins;
+        const int period = static_cast<int>(std::floor(u));
+        if (period != c_.coach_first_period - 1 && period != c_.periods - 1) continue;
+        const double a = (u - previous_turns_) / (turns - previous_turns_);
+        const auto bin = static_cast<std::size_t>(
+            std::clamp(k - static_cast<double>(period) * bins, 0.0, bins - 1.0));
+        PathSample& sample = (period == c_.periods - 1 ? last_path_ : reference_path_)[bin];
+        sample.tcp_x_m = previous_tcp_x_m_ + a * (tcp_x_m - previous_tcp_x_m_);
+        sample.dmp_x_m = previous_dmp_x_m_ + a * (dmp_x_m - previous_dmp_x_m_);
+        sample.seen = true;
+      }
+    }
+    has_previous_ = true;
+    previous_turns_ = turns;
+    previous_tcp_x_m_ = tcp_x_m;
+    previous_dmp_x_m_ = dmp_x_m;
   }
 
   // The cells under the tool's footprint, centred on the TCP, count as wiped.
@@ -517,10 +793,17 @@ class WipeHooks final : public EpisodeHooks {
     }
   }
 
+  struct PathSample {
+    double tcp_x_m = 0.0;
+    double dmp_x_m = 0.0;
+    bool seen = false;
+  };
+
   const TableWipeConfig& c_;
   TraceRecorder& trace_;
   BulletArmsWorld& world_;
   const WipeController& arm_;
+  const TutorWorld& tutor_;
   BodyHandle pad_body() const { return BodyHandle{pad_.index}; }
 
   bool holds_sponge_;
@@ -529,6 +812,15 @@ class WipeHooks final : public EpisodeHooks {
   Eigen::Vector2d footprint_half_;
   WindowMetrics cycles_;
   int col_x_, col_z_, col_desired_x_, col_desired_z_, col_force_, col_reference_, col_contact_;
+  int col_push_ = -1;
+  int col_coach_ = -1;
+  int col_phase_ = -1;
+  std::vector<PathSample> reference_path_;
+  std::vector<PathSample> last_path_;
+  bool has_previous_ = false;
+  double previous_turns_ = 0.0;
+  double previous_tcp_x_m_ = 0.0;
+  double previous_dmp_x_m_ = 0.0;
   WindowStats error_;
   std::int64_t touching_ = 0;
   std::int64_t ticks_ = 0;
@@ -554,6 +846,7 @@ class TableWipeTask final : public BoundTask<TableWipeConfig> {
     const ForceAdaptationMethod method = choice_value(kMethods, controller);
     const WipeRobot robot = wipe_robot(c.robot);
     refuse_unproducible_reference(c);
+    refuse_coaching_without_reference(c);
     std::optional<DmpFile> loaded;
     if (!c.dmp_from.empty()) loaded = read_start_dmp(c.dmp_from);
     const double frequency_hz =
@@ -634,15 +927,25 @@ class TableWipeTask final : public BoundTask<TableWipeConfig> {
                            estimate.frequency_rad_per_s);
       return {std::move(fit.dmp), fit.initial_state};
     }();
+    // Gesture: the marker is parked far above the table until the tutor brings it to the hand.
+    Eigen::Isometry3d X_WMarkerParked = Eigen::Isometry3d::Identity();
+    X_WMarkerParked.translation() = X_WT0.translation() + Eigen::Vector3d(0.0, kMarkerAsideM, 1.0);
     // The approach starts above the path's first point.
     Eigen::Isometry3d X_WStart = X_WT0;
     X_WStart.translation().x() = initial.y[0];
     WipeController arm(c, method, std::move(dmp), initial, X_WStart, dt_s, holds_sponge(c));
 
-    BulletArmsWorld world(
-        build_scene(scene_spec(c, robot, table_centre, table_length_m, true, p_WSponge),
-                    *context.assets),
-        arm_specs(robot));
+    SceneSpec spec = scene_spec(c, robot, table_centre, table_length_m, true, p_WSponge);
+    if (c.coach_mode == CoachMode::kGesture) {
+      BodySpec marker;
+      marker.name = "marker";
+      marker.shape = BodyShape::kSphere;
+      marker.radius_m = 0.01;
+      marker.mass_kg = 0.0;  // held by the tutor: moved, never pushed
+      marker.X_WB = X_WMarkerParked;
+      spec.bodies.push_back(marker);
+    }
+    BulletArmsWorld world(build_scene(spec, *context.assets), arm_specs(robot));
     world.set_robot_configuration(0, q0);
     if (holds_sponge(c)) {
       // The hand holds the sponge where it was placed (a weld, felt by the wrist sensor).
@@ -651,15 +954,22 @@ class TableWipeTask final : public BoundTask<TableWipeConfig> {
       scene.world().make_grasp(handle, scene.world().multibody(handle).link_index(robot.tool_link),
                                scene.body("sponge"));
     }
-    WipeHooks hooks(c, robot, context.trace, world, arm, table_centre, path_half_m,
-                    footprint_half_W, holds_sponge(c));
+    const MultiBodyHandle robot_handle = world.scene().robot(robot.name);
+    TutorWorld tutor(
+        c, world, arm, robot_handle,
+        world.scene().world().multibody(robot_handle).link_index(robot.tool_link),
+        c.coach_mode == CoachMode::kGesture ? world.scene().body("marker") : BodyHandle{},
+        arm.dmp().goal()[0]);
+    WipeHooks hooks(c, robot, context.trace, world, arm, tutor, table_centre, path_half_m,
+                    footprint_half_W, holds_sponge(c),
+                    std::max(1, static_cast<int>(std::floor(period_s / dt_s))));
     ArmController* const arms[] = {&arm};
     clock.ticks = clock.ticks_in(c.approach_max_s + c.periods * period_s + 2.0 * dt_s);
 
     TaskResult result;
     result.plant = Plant::kBullet;
     const EpisodeStats stats =
-        run_episode(clock, world, arms, PeerChannelParams{}, PeerTopology::none(1), hooks, context);
+        run_episode(clock, tutor, arms, PeerChannelParams{}, PeerTopology::none(1), hooks, context);
     hooks.finish();
     result.take(stats);
     result.cycles = hooks.cycles();
@@ -672,6 +982,14 @@ class TableWipeTask final : public BoundTask<TableWipeConfig> {
     result.metrics.set("contact_time_s", arm.contact_time_s());
     result.metrics.set("periods_wiped", static_cast<double>(hooks.periods_done()));
     result.metrics.set("wiped_area_m2", hooks.wiped_area_m2());
+    if (c.coach_first_period < c.periods - 1 && hooks.periods_done() >= c.periods) {
+      const auto commanded = hooks.path_change(false);
+      const auto tcp = hooks.path_change(true);
+      result.metrics.set("path_change_inside_m", commanded.inside_m);
+      result.metrics.set("path_change_outside_m", commanded.outside_m);
+      result.metrics.set("tcp_path_change_inside_m", tcp.inside_m);
+      result.metrics.set("tcp_path_change_outside_m", tcp.outside_m);
+    }
     result.labels.emplace_back("dmp", loaded ? c.dmp_from.string() : "demonstration");
     if (!c.dmp_save.empty()) save_dmp(c, arm, table_centre, loaded ? &*loaded : nullptr, dt_s);
     if (result.status.is_ok() && arm.out_of_reach()) {
@@ -726,6 +1044,17 @@ class TableWipeTask final : public BoundTask<TableWipeConfig> {
       throw InputError("reference.amplitude_n = " + format_double(c.force_amplitude_n) +
                        " must be below reference.force_n = " + format_double(c.force_n) +
                        ": the sine would ask the tool to pull on the table");
+    }
+  }
+
+  // Coaching needs a reference period before it and an uncoached last period after it.
+  static void refuse_coaching_without_reference(const TableWipeConfig& c) {
+    if (c.coach_mode != CoachMode::kNone &&
+        c.coach_first_period + c.coach_periods > c.periods - 1) {
+      throw InputError("coach.first_period = " + std::to_string(c.coach_first_period) +
+                       " and coach.periods = " + std::to_string(c.coach_periods) +
+                       " must leave the last of periods = " + std::to_string(c.periods) +
+                       " uncoached (the path's change is measured there)");
     }
   }
 
