@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "input_error_message.hpp"
@@ -210,6 +211,123 @@ TEST(TableWipe, TheHeldSpongeWipesInContact) {
     }
     EXPECT_GT(o.result.metrics.get("wiped_area_m2"), 0.015);
   }
+}
+
+// Coaching (P1 V) along x, by the tutor's push (felt only by the wrist sensor) and by the marker's
+// gesture field: the learned path (the DMP's command) moves at least 5 mm inside the coached window
+// (60 degrees around 90 by default; measured 10.6 mm pushed, 8.8 mm by gesture) between the period
+// before coaching and the last one, and at most 10 % of that outside it beyond a guard of one
+// kernel spacing (measured 2.9 % and 1.9 %; 0.7 to 5.2 % at the other settings here). Beyond the
+// defaults: another window (270 +- 45 degrees), 50 and 15 kernels (the guard is one spacing of
+// each), the tilted table and Diff adaptation. The TCP's own path moves too (at least 5 mm inside),
+// but it spreads past the window by the impedance's lag and ringing (measured 16 to 19 % outside):
+// not asserted.
+TEST(TableWipe, CoachingChangesThePathOnlyInsideTheCoachedWindow) {
+  for (const char* mode : {"force", "gesture"}) {
+    for (const auto& set : std::vector<std::map<std::string, std::string>>{
+             {},
+             {{"coach.center_deg", "270"}, {"coach.width_deg", "90"}},
+             {{"dmp.kernels", "50"}},
+             {{"dmp.kernels", "15"}},
+             {{"surface.shape", "tilted"}},
+             {{"controller", "diff"}}}) {
+      std::map<std::string, std::string> s = set;
+      const std::string controller = s.contains("controller") ? s.at("controller") : "direct";
+      s.erase("controller");
+      s["coach.mode"] = mode;
+      const RunOutcome o = run_wipe(controller, s);
+      std::string what = std::string(mode) + " " + controller;
+      for (const auto& [k, v] : s) what += " " + k + "=" + v;
+      SCOPED_TRACE(what);
+      ASSERT_TRUE(o.result.status.is_ok()) << describe(o);
+      const double inside = o.result.metrics.get("path_change_inside_m");
+      const double outside = o.result.metrics.get("path_change_outside_m");
+      EXPECT_GT(inside, 0.005);
+      EXPECT_LE(outside, 0.1 * inside) << inside << " " << outside;
+      EXPECT_GT(o.result.metrics.get("tcp_path_change_inside_m"), 0.005);
+    }
+  }
+}
+
+// Without a tutor the learned path along x does not change (only the height adapts): the x weights
+// are untouched and the DMP repeats its period. What is left is the metric's linear interpolation
+// of the path between 10 ms samples at the phase bins' centres, at most A (3 Omega)^2 dt^2 / 8 =
+// 2e-5 m for the third harmonic (measured 0.8 um). The TCP's path repeats within 0.5 mm (measured
+// 0.18 mm: friction and the height's adaptation).
+TEST(TableWipe, WithoutCoachingThePathRepeats) {
+  const RunOutcome o = run_wipe("direct");
+  EXPECT_LT(o.result.metrics.get("path_change_inside_m"), 2e-5);
+  EXPECT_LT(o.result.metrics.get("path_change_outside_m"), 2e-5);
+  EXPECT_LT(o.result.metrics.get("tcp_path_change_outside_m"), 5e-4);
+}
+
+// Coaching needs the period before it (the reference) and an uncoached last period; the guard band
+// of the metric is at most one kernel spacing.
+TEST(TableWipe, CoachingWithoutAnUncoachedLastPeriodIsRefused) {
+  EXPECT_EQ(test::message_of([] {
+              run_wipe(
+                  "direct",
+                  {{"coach.mode", "force"}, {"coach.first_period", "3"}, {"coach.periods", "3"}});
+            }),
+            "coach.first_period = 3 and coach.periods = 3 must leave the last of periods = 6 "
+            "uncoached (the path's change is measured there)");
+  const std::string message = test::message_of([] {
+    run_wipe("direct", {{"coach.mode", "gesture"}, {"metric.guard_kernels", "1.5"}});
+  });
+  EXPECT_NE(message.find("metric.guard_kernels"), std::string::npos) << message;
+}
+
+// The moving marker and the tutor's pushes are as deterministic as the rest: the same seed gives
+// the same trace.
+TEST(TableWipe, CoachedRunsRepeatByteForByte) {
+  for (const char* mode : {"force", "gesture"}) {
+    const std::map<std::string, std::string> set{{"coach.mode", mode},
+                                                 {"periods", "3"},
+                                                 {"coach.first_period", "1"},
+                                                 {"coach.periods", "1"}};
+    EXPECT_EQ(run_wipe("direct", set, 3).trace.to_csv(), run_wipe("direct", set, 3).trace.to_csv());
+  }
+}
+
+// A sinusoidal reference (P1 Fig 5): Direct tracks its fundamental exactly (amplitude and phase
+// within 1 %, measured), and what is left is a floor that does not depend on the reference: the
+// learned x path's basis ripple at N Omega (25 kernels x 0.25 Hz = 6.2 Hz, 0.37 mm along x) shakes
+// the pad on the table. It scales with the path's amplitude (measured 0.43 N RMS at 8 cm, 0.21 N at
+// 4 cm; 0.46 N with a constant reference), not with the impedance's lag, the adaptation gain
+// (k_direct 0.5 to 4 all leave 0.34 to 0.52 N of 6 Hz) or the control rate. With the default 25
+// kernels the error is 21 % of a 2 N amplitude; with 50 kernels (ripple at 12.4 Hz, 10x smaller)
+// it is below 20 % of the amplitude for 1.5, 2 and 3 N, for 4 N on 10 N, and at 0.2 Hz (measured
+// 0.09 to 0.2 N, 5 to 8 %). Where it stops holding: at 0.4 Hz 50 kernels fit the demonstration's
+// noise (measured 0.38 N: 19 % of 2 N, 38 % of 1 N).
+TEST(TableWipe, DirectTracksASinusoidalReferenceWithFiftyKernels) {
+  for (const auto& [amplitude, force, frequency] :
+       std::vector<std::tuple<const char*, const char*, const char*>>{
+           {"1.5", "6", "0.25"}, {"3", "6", "0.25"}, {"4", "10", "0.25"}, {"2", "6", "0.2"}}) {
+    const RunOutcome o = run_wipe("direct", {{"reference.shape", "sine"},
+                                             {"reference.amplitude_n", amplitude},
+                                             {"reference.force_n", force},
+                                             {"demo.frequency_hz", frequency},
+                                             {"dmp.kernels", "50"}});
+    SCOPED_TRACE(std::string(amplitude) + " N on " + force + " N at " + frequency + " Hz");
+    ASSERT_TRUE(o.result.status.is_ok()) << describe(o);
+    EXPECT_LT(o.result.metrics.get("force_rms_n"), 0.2 * std::stod(amplitude)) << describe(o);
+  }
+}
+
+// The cause of the floor at the default 25 kernels: it halves with the path's amplitude (the
+// ripple is a fixed fraction of the path), and it is there with a constant reference too.
+TEST(TableWipe, TheForceFloorScalesWithThePathsAmplitude) {
+  const std::map<std::string, std::string> sine{{"reference.shape", "sine"}};
+  std::map<std::string, std::string> half = sine;
+  half["demo.amplitude_m"] = "0.04";
+  const double full_n = run_wipe("direct", sine).result.metrics.get("force_rms_n");
+  const double half_n = run_wipe("direct", half).result.metrics.get("force_rms_n");
+  const double constant_n = run_wipe("direct").result.metrics.get("force_rms_n");
+  // Measured 0.43, 0.21 and 0.46 N: a ratio of 0.48; 0.35 to 0.65 leaves room for the
+  // harmonics, which do not scale exactly.
+  EXPECT_GT(half_n / full_n, 0.35);
+  EXPECT_LT(half_n / full_n, 0.65);
+  EXPECT_NEAR(constant_n, full_n, 0.15 * full_n);
 }
 
 }  // namespace
