@@ -10,6 +10,7 @@
 
 #include "malloc_counter.hpp"
 #include "tandem/tasks/runner.hpp"
+#include "tandem/tasks/scenario.hpp"
 #include "tandem/tasks/task_registry.hpp"
 
 namespace tandem {
@@ -44,6 +45,32 @@ TEST(StepAllocation, TaskLoopsDoNotAllocate) {
     }
   }
   EXPECT_GT(counter.count(), 0);  // the counter is live
+}
+
+// Settings that run code the defaults do not: table-wipe's tutor pushing through
+// World::add_link_force and moving the gesture's marker body.
+TEST(StepAllocation, CoachedTableWipeDoesNotAllocate) {
+  if (!test::kMallocCounterEnabled) {
+    GTEST_SKIP() << "malloc is not countable under AddressSanitizer";
+  }
+  const test::MallocCounter counter;
+  const TaskRegistry registry = make_builtin_registry();
+  const Task& task = registry.get("table-wipe");
+  for (const char* mode : {"force", "gesture"}) {
+    const ParamSet params =
+        resolve_params(task.describe(), {parse_set_argument(std::string("coach.mode=") + mode)});
+    std::vector<long> counts;
+    counts.reserve(256);
+    RunSettings settings;
+    settings.progress = [&](double fraction) {
+      if (fraction < 1.0) counts.push_back(counter.count());
+    };
+    const RunOutcome outcome = run_task(task, "direct", params, 1, settings);
+    ASSERT_TRUE(outcome.result.status.is_ok()) << mode;
+    ASSERT_GE(counts.size(), 50U) << mode;
+    EXPECT_EQ(counts.back(), counts.front())
+        << mode << ": " << counts.back() - counts.front() << " allocations in the loop";
+  }
 }
 
 }  // namespace
