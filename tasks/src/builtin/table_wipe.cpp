@@ -17,6 +17,13 @@
 // `frequency_error` (relative to `demo.frequency_hz`), `contact_time_s` (when contact was found)
 // and `wiped_area_m2`, the area of the table the pad's footprint swept while touching it (5 mm
 // cells).
+//
+// Coaching (P1 V, `coach.mode`): over a few periods a tutor pushes the tool along x over a window
+// of phases (an external force on the tool link, read only by the wrist sensor) or moves a marker
+// body beside the hand there (seen by the arm); the x weights learn it (P1 eq 17-19) while the
+// height adapts. `path_change_inside_m` / `path_change_outside_m`: how far the learned path moved
+// inside the window and outside it beyond a guard of at most one kernel spacing
+// (`tcp_path_change_*` for the TCP).
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
