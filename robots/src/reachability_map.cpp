@@ -379,7 +379,8 @@ std::vector<BasePose> ranked_base_poses(const std::vector<GraspTarget>& targets,
   for_each_base_candidate(query, [&](double x, double y, double yaw) {
     double m = std::numeric_limits<double>::infinity();
     for (const GraspTarget& t : targets) {
-      m = std::min(m, t.map->manipulability_at(in_root_frame(t.p_WGrasp, x, y, yaw, root_height_m)));
+      m = std::min(m,
+                   t.map->manipulability_at(in_root_frame(t.p_WGrasp, x, y, yaw, root_height_m)));
     }
     if (m > query.min_manipulability) found.push_back(BasePose{true, x, y, yaw, m});
   });
@@ -387,7 +388,8 @@ std::vector<BasePose> ranked_base_poses(const std::vector<GraspTarget>& targets,
   std::stable_sort(found.begin(), found.end(), [](const BasePose& a, const BasePose& b) {
     return a.manipulability > b.manipulability;
   });
-  if (found.size() > static_cast<std::size_t>(max_count)) found.resize(static_cast<std::size_t>(max_count));
+  if (found.size() > static_cast<std::size_t>(max_count))
+    found.resize(static_cast<std::size_t>(max_count));
   return found;
 }
 

@@ -146,9 +146,11 @@ std::shared_ptr<const ReachabilityMap> AssetCache::reachability_map(const fs::pa
   return map;
 }
 
-std::shared_ptr<const ReachabilityMap> AssetCache::reachability_map(
-    const fs::path& urdf, const std::string& chain, const ReachabilityGrid& grid,
-    std::uint64_t samples, std::uint64_t seed) {
+std::shared_ptr<const ReachabilityMap> AssetCache::reachability_map(const fs::path& urdf,
+                                                                    const std::string& chain,
+                                                                    const ReachabilityGrid& grid,
+                                                                    std::uint64_t samples,
+                                                                    std::uint64_t seed) {
   grid.validate();
   const std::shared_ptr<const RobotModel> model = robot_model(urdf);
   const KinematicChain& kinematic_chain = model->chain(chain);

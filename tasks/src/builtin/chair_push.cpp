@@ -45,8 +45,6 @@
 #include <numbers>
 #include <optional>
 #include <random>
-#include <cstdio>
-#include <cstdlib>
 #include <string>
 #include <utility>
 #include <vector>
@@ -75,12 +73,10 @@ const ChoiceTable<ChairController> kControllers{{"chair-control", ChairControlle
                                                 {"open-loop", ChairController::kOpenLoop}};
 
 enum class ObstacleLayout { kNone, kLeft, kRight, kFront, kBlocked, kCustom };
-const ChoiceTable<ObstacleLayout> kLayouts{{"none", ObstacleLayout::kNone},
-                                           {"left", ObstacleLayout::kLeft},
-                                           {"right", ObstacleLayout::kRight},
-                                           {"front", ObstacleLayout::kFront},
-                                           {"blocked", ObstacleLayout::kBlocked},
-                                           {"custom", ObstacleLayout::kCustom}};
+const ChoiceTable<ObstacleLayout> kLayouts{
+    {"none", ObstacleLayout::kNone},       {"left", ObstacleLayout::kLeft},
+    {"right", ObstacleLayout::kRight},     {"front", ObstacleLayout::kFront},
+    {"blocked", ObstacleLayout::kBlocked}, {"custom", ObstacleLayout::kCustom}};
 
 enum class HandChoice { kAuto, kLeft, kRight, kBoth };
 const ChoiceTable<HandChoice> kHands{{"auto", HandChoice::kAuto},
@@ -191,8 +187,8 @@ ParamBinding<ChairPushConfig> make_binding() {
   b.real("chair.y_m", &C::chair_y_m, 0.4, room, "m", "chair start: column axis y in W");
   b.real("chair.yaw_deg", &C::chair_yaw_deg, 20.0, angle, "deg",
          "chair start heading (seat front along x of the chair)");
-  b.real("robot.x_m", &C::robot_x_m, -1.2, room, "m", "robot platform start x in W");
-  b.real("robot.y_m", &C::robot_y_m, -0.6, room, "m", "robot platform start y in W");
+  b.real("robot.x_m", &C::robot_x_m, -1.4, room, "m", "robot platform start x in W");
+  b.real("robot.y_m", &C::robot_y_m, -1.2, room, "m", "robot platform start y in W");
   b.real("robot.yaw_deg", &C::robot_yaw_deg, 0.0, angle, "deg", "robot platform start heading");
   b.real("table.x_m", &C::table_x_m, 1.9, room, "m", "table centre x in W");
   b.real("table.y_m", &C::table_y_m, 0.0, room, "m", "table centre y in W");
@@ -227,8 +223,8 @@ ParamBinding<ChairPushConfig> make_binding() {
   b.real("vision.track_noise_m", &C::track_noise_m, 0.005, ParamRange::closed(0.0, 0.2), "m",
          "error (standard deviation per axis, white) of each measurement of the chair's position "
          "while it is pushed (close-up tracking of its markers)");
-  b.real("vision.track_noise_deg", &C::track_noise_deg, 1.0, ParamRange::closed(0.0, 20.0),
-         "deg", "and of its heading");
+  b.real("vision.track_noise_deg", &C::track_noise_deg, 1.0, ParamRange::closed(0.0, 20.0), "deg",
+         "and of its heading");
   b.real("chair.k_c", &C::k_c, 3.0, ParamRange::closed(0.0, 50.0), "1/s",
          "chair position controller gain K_c (report Fig 2.6): chair-control only");
   b.real("chair.k_c_yaw", &C::k_c_yaw, 1.0, ParamRange::closed(0.0, 50.0), "1/s",
@@ -259,7 +255,7 @@ ParamBinding<ChairPushConfig> make_binding() {
          "fingers over the corner from outside)");
   b.real("plan.clearance_m", &C::clearance_margin_m, 0.05, ParamRange::closed(0.0, 0.5), "m",
          "the planner keeps the platform and the chair this far from obstacles and the table");
-  b.real("plan.max_turn_deg", &C::max_turn_deg, 30.0, ParamRange::closed(0.0, 90.0), "deg",
+  b.real("plan.max_turn_deg", &C::max_turn_deg, 20.0, ParamRange::closed(0.0, 90.0), "deg",
          "the pushing robot faces within this of the chair's heading");
   b.integer("dmp.kernels", &C::kernels, 60, ParamRange::closed(2, 600),
             "Gaussian kernels per DMP DOF (base approach, chair path)");
@@ -364,8 +360,7 @@ std::vector<ChairPart> chair_parts(double mass_kg) {
 
 // Rotation of a star arm's box about z (the arms point outwards).
 double part_yaw(const ChairPart& part) {
-  return part.size_m.x() == kCasterCircleM ? std::atan2(part.centre_C.y(), part.centre_C.x())
-                                           : 0.0;
+  return part.size_m.x() == kCasterCircleM ? std::atan2(part.centre_C.y(), part.centre_C.x()) : 0.0;
 }
 
 std::shared_ptr<TriangleMesh> box_mesh(const Eigen::Isometry3d& X, const Eigen::Vector3d& size) {
@@ -384,8 +379,8 @@ std::shared_ptr<TriangleMesh> box_mesh(const Eigen::Isometry3d& X, const Eigen::
 std::shared_ptr<TriangleMesh> sphere_mesh(const Eigen::Vector3d& centre, double radius) {
   auto mesh = std::make_shared<TriangleMesh>();
   mesh->source = "chair caster";
-  const Eigen::Vector3d axes[6] = {Eigen::Vector3d::UnitX(),  -Eigen::Vector3d::UnitX(),
-                                   Eigen::Vector3d::UnitY(),  -Eigen::Vector3d::UnitY(),
+  const Eigen::Vector3d axes[6] = {Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitX(),
+                                   Eigen::Vector3d::UnitY(), -Eigen::Vector3d::UnitY(),
                                    Eigen::Vector3d::UnitZ(), -Eigen::Vector3d::UnitZ()};
   const int faces[8][3] = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4},
                            {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
@@ -561,12 +556,12 @@ struct ChairPlan {
   int lead = 0;                                   // the arm that drives platform and hip
   bool two_hands() const { return grasping[0] && grasping[1]; }
   SceneEstimate estimate;
-  Planar target;      // the chair's target (from the table estimate)
-  Planar base_goal;   // the approach's end: platform pose in W
+  Planar target;     // the chair's target (from the table estimate)
+  Planar base_goal;  // the approach's end: platform pose in W
   double approach_s = 0.0;
   double path_s = 0.0;
   std::array<Eigen::Isometry3d, 2> grasp_W;  // each hand's grasp pose (estimate) in W
-  double hip_pitch = 0.0;  // the hip of the IK solution that reaches the grasp
+  double hip_pitch = 0.0;                    // the hip of the IK solution that reaches the grasp
   double hip_yaw = 0.0;
   // The chair's pose as vision measures it during the push, and the time of that frame.
   Planar chair_seen;
@@ -579,8 +574,8 @@ struct ChairPlan {
 
 class ChairArmController final : public ArmController {
  public:
-  ChairArmController(const ChairPushConfig& c, const ChairPlan& plan, ChairController kind,
-                     int arm, std::shared_ptr<const RobotModel> model, double dt_s)
+  ChairArmController(const ChairPushConfig& c, const ChairPlan& plan, ChairController kind, int arm,
+                     std::shared_ptr<const RobotModel> model, double dt_s)
       : c_(c),
         plan_(plan),
         kind_(kind),
@@ -700,8 +695,7 @@ class ChairArmController final : public ArmController {
   // The commanded chair pose (for the trace) and the desired one.
   const Planar& chair_command() const { return chair_cmd_; }
   Planar chair_desired() const {
-    return path_state_ ? Planar{path_state_->y[0], path_state_->y[1], path_state_->y[2]}
-                       : Planar{};
+    return path_state_ ? Planar{path_state_->y[0], path_state_->y[1], path_state_->y[2]} : Planar{};
   }
   Eigen::Vector2d chair_desired_velocity() const {
     if (!path_state_) return Eigen::Vector2d::Zero();
@@ -781,9 +775,8 @@ class ChairArmController final : public ArmController {
   void update_chair_command() {
     path_->step(*path_state_, dt_s_, *path_ws_, zero3_, zero3_);
     const Eigen::Vector3d d(path_state_->y[0], path_state_->y[1], path_state_->y[2]);
-    const Eigen::Vector3d v = Eigen::Vector3d(path_state_->z[0], path_state_->z[1],
-                                              path_state_->z[2]) /
-                              path_->tau_s();
+    const Eigen::Vector3d v =
+        Eigen::Vector3d(path_state_->z[0], path_state_->z[1], path_state_->z[2]) / path_->tau_s();
     Eigen::Vector3d rate = v;
     if (kind_ == ChairController::kChairControl && plan_.seen_s >= 0.0) {
       const Planar& m = plan_.chair_seen;
@@ -830,8 +823,8 @@ class ChairArmController final : public ArmController {
     // One hand: the desired hand pose from the commanded chair pose; the 12-dof chain follows it
     // by the weighted damped pseudo-inverse, closed on the hand through K_k.
     const Eigen::Isometry3d X_WHd = chair_cmd_.iso() * X_CH_;
-    const Eigen::Vector3d r = X_WHd.translation() - Eigen::Vector3d(chair_cmd_.x, chair_cmd_.y,
-                                                                    X_WHd.translation().z());
+    const Eigen::Vector3d r =
+        X_WHd.translation() - Eigen::Vector3d(chair_cmd_.x, chair_cmd_.y, X_WHd.translation().z());
     Vector6d V_d = Vector6d::Zero();
     V_d.head<3>() = Eigen::Vector3d(chair_rate_.x() - chair_rate_.z() * r.y(),
                                     chair_rate_.y() + chair_rate_.z() * r.x(), 0.0);
@@ -870,13 +863,8 @@ class ChairArmController final : public ArmController {
     forward_kinematics(*model_, data_, q_d_, *chain_);
     command.mode = CommandMode::kImpedance;
     command.X_WT = tip_pose_W(data_, *chain_, X_WB_);
-    command.V_WT_W = J_.rightCols(7) * dq_.tail(7);
+    command.V_WT_W.noalias() = J_.rightCols(7) * dq_.tail(7);
     c_.impedance.apply(command);
-    if (std::getenv("CHAIR_DEBUG") && o.tick % 25 == 0) {
-      std::fprintf(stderr, "t %.2f Hd %.3f %.3f | Hq %.3f %.3f | H %.3f %.3f | plat %.3f %.3f %.3f | arm", o.time_s, X_WHd.translation().x(), X_WHd.translation().y(), command.X_WT.translation().x(), command.X_WT.translation().y(), o.X_WTcp.translation().x(), o.X_WTcp.translation().y(), q_d_[servo_dof_[0]], q_d_[servo_dof_[1]], q_d_[servo_dof_[2]]);
-      for (int k = 3; k < 12; ++k) std::fprintf(stderr, " %.2f", q_d_[chain_->dofs[k].value]);
-      std::fprintf(stderr, "\n");
-    }
   }
 
   const ChairPushConfig& c_;
@@ -938,11 +926,12 @@ struct LoopContext {
   MultiBodyHandle robot;
   std::array<GraspHandle, 2>& grasps;
   std::array<ChairArmController*, 2> arms;
-  double t_s;        // time in the state
-  double now_s;      // episode time
-  bool collided;     // the robot or the chair touched the table or an obstacle (not intended)
-  Planar chair_true; // from the world
-  Planar platform;   // sensed platform pose
+  std::array<int, 2> hand_links;
+  double t_s;         // time in the state
+  double now_s;       // episode time
+  bool collided;      // the robot or the chair touched the table or an obstacle (not intended)
+  Planar chair_true;  // from the world
+  Planar platform;    // sensed platform pose
 };
 
 class ApproachChair {
@@ -965,9 +954,14 @@ class GraspChair {
     bool all = true;
     for (int a = 0; a < 2; ++a) {
       if (!x.plan.grasping[a]) continue;
-      if (!x.plan.welded[a] && x.t_s >= 0.8 * x.c.reach_s &&
+      // The hand closes once its TCP is within tolerance of its grasp point, or once it touches
+      // the chair's back on the way down (a hand closes on contact).
+      const bool near =
           (x.arms[a]->tcp_W().translation() - x.plan.grasp_W[a].translation()).norm() <=
-              x.c.grasp_tolerance_m) {
+          x.c.grasp_tolerance_m;
+      const bool touching =
+          x.world.contact_between(BodyRef(x.robot, x.hand_links[a]), x.chair).num_points > 0;
+      if (!x.plan.welded[a] && x.t_s >= 0.7 * x.c.reach_s && (near || touching)) {
         x.world.engage(x.grasps[a]);
         x.plan.welded[a] = true;
       }
@@ -975,12 +969,6 @@ class GraspChair {
     }
     if (all) return {StateId::kPush, {}};
     if (x.t_s > x.c.reach_s + 1.0) {
-      if (std::getenv("CHAIR_DEBUG")) {
-        for (int a = 0; a < 2; ++a) {
-          const Eigen::Vector3d e = x.arms[a]->tcp_W().translation() - x.plan.grasp_W[a].translation();
-          std::fprintf(stderr, "grasp arm %d welded %d miss %.3f %.3f %.3f\n", a, (int)x.plan.welded[a], e.x(), e.y(), e.z());
-        }
-      }
       return {StateId::kFailed, "grasp-missed"};
     }
     return {StateId::kGrasp, {}};
@@ -1041,10 +1029,11 @@ class ChairPushHooks final : public EpisodeHooks {
     for (const char* j : {"platform_x", "platform_y", "platform_yaw"})
       platform_dofs_.push_back(mb.dof_index(j));
     for (const char* j : {"hip_pitch", "hip_yaw"}) torso_dofs_.push_back(mb.dof_index(j));
+    hand_links_ = {mb.link_index("right_hand"), mb.link_index("left_hand")};
     for (int a = 0; a < 2; ++a) {
       const std::string side = a == 0 ? "right_" : "left_";
-      for (const char* j : {"shoulder1", "shoulder2", "upperarm", "elbow", "underarm", "wrist1",
-                            "wrist2"}) {
+      for (const char* j :
+           {"shoulder1", "shoulder2", "upperarm", "elbow", "underarm", "wrist1", "wrist2"}) {
         const int dof = mb.dof_index(side + j);
         if (dof >= 0) arm_dofs_[a].push_back(dof);
       }
@@ -1053,24 +1042,26 @@ class ChairPushHooks final : public EpisodeHooks {
       obstacle_bodies_.push_back(arms_world.scene().body("obstacle_" + std::to_string(i)));
     }
     for (int i = 0; i < 5; ++i) {
-      table_bodies_.push_back(arms_world.scene().body(i == 0 ? "table_top"
-                                                             : "table_leg_" + std::to_string(i)));
+      table_bodies_.push_back(
+          arms_world.scene().body(i == 0 ? "table_top" : "table_leg_" + std::to_string(i)));
     }
     // FCL: the chair's parts as one mesh, the platform as a box around its cylinder, the
     // obstacles and the table's legs and top.
     geo_chair_ = geometry_.add_mesh("chair", std::move(chair_bvh), Eigen::Isometry3d::Identity());
-    geo_platform_ = geometry_.add_box(
-        "platform", Eigen::Vector3d(2 * kPlatformRadiusM, 2 * kPlatformRadiusM, 0.4),
-        Eigen::Isometry3d::Identity());
+    // The platform's cylinder as a sphere of its radius at its mid-height: its horizontal
+    // distance to the (taller) obstacles and legs is the cylinder's.
+    geo_platform_ =
+        geometry_.add_sphere("platform", kPlatformRadiusM, Eigen::Isometry3d::Identity());
     for (std::size_t i = 0; i < obstacles.size(); ++i) {
       geo_obstacles_.push_back(geometry_.add_box(
-          "obstacle_" + std::to_string(i), Eigen::Vector3d(kObstacleSizeM, kObstacleSizeM, kObstacleHeightM),
+          "obstacle_" + std::to_string(i),
+          Eigen::Vector3d(kObstacleSizeM, kObstacleSizeM, kObstacleHeightM),
           Planar{obstacles[i].centre.x(), obstacles[i].centre.y(), 0.0}.iso(0.5 *
-                                                                          kObstacleHeightM)));
+                                                                            kObstacleHeightM)));
     }
     for (const BoxPiece& piece : table_pieces(table)) {
-      const int id = geometry_.add_box("table_" + std::to_string(geometry_.size()), piece.size,
-                                       piece.X_W);
+      const int id =
+          geometry_.add_box("table_" + std::to_string(geometry_.size()), piece.size, piece.X_W);
       (piece.is_top ? geo_table_top_ : geo_legs_).push_back(id);
     }
     col_state_ = trace.add_column("state");
@@ -1091,7 +1082,6 @@ class ChairPushHooks final : public EpisodeHooks {
     col_motion_[0] = trace.add_column("platform_motion");
     col_motion_[1] = trace.add_column("torso_motion");
     col_motion_[2] = trace.add_column("arm_motion");
-    col_clearance_ = trace.add_column("min_clearance_m");
     for (int a = 0; a < 2; ++a) {
       const std::string p = kArmNames[a];
       col_tcp_[a][0] = trace.add_column(p + "_tcp_x_m");
@@ -1126,22 +1116,10 @@ class ChairPushHooks final : public EpisodeHooks {
       plan_.seen_s = now;
     }
     const bool collided = collision();
-    // Clearances (FCL) every 10 ticks: the chair and the platform to the obstacles and legs, the
-    // platform to the table's top too (the chair's seat goes under it on purpose).
-    if (tick_++ % 10 == 0) {
-      geometry_.set_pose(geo_chair_, world_.body_pose(chair_));
-      geometry_.set_pose(geo_platform_, platform.iso(kBaseZM + 0.2));
-      for (int o : geo_obstacles_) {
-        clearance_ = std::min(clearance_, geometry_.distance(geo_chair_, o).distance_m);
-        clearance_ = std::min(clearance_, geometry_.distance(geo_platform_, o).distance_m);
-      }
-      for (int l : geo_legs_) {
-        clearance_ = std::min(clearance_, geometry_.distance(geo_chair_, l).distance_m);
-        clearance_ = std::min(clearance_, geometry_.distance(geo_platform_, l).distance_m);
-      }
-      for (int t : geo_table_top_) {
-        clearance_ = std::min(clearance_, geometry_.distance(geo_platform_, t).distance_m);
-      }
+    // The poses the clearances are measured at (every 10 ticks, into space reserved before the
+    // loop; FCL measures them after it: its queries allocate).
+    if (tick_++ % 10 == 0 && poses_.size() < poses_.capacity()) {
+      poses_.push_back({world_.body_pose(chair_), platform.iso(kBaseZM + 0.2)});
     }
     // Joint motion of the push, per group (measured).
     if (plan_.state == StateId::kPush) {
@@ -1163,8 +1141,11 @@ class ChairPushHooks final : public EpisodeHooks {
     }
     q_prev_ = q_;
 
-    LoopContext x{c_,    plan_, world_,    chair_,   robot_, grasps_, arms_,
-                  now - plan_.state_enter_s, now, collided, chair, platform};
+    LoopContext x{c_,      plan_,       world_,
+                  chair_,  robot_,      grasps_,
+                  arms_,   hand_links_, now - plan_.state_enter_s,
+                  now,     collided,    chair,
+                  platform};
     Transition tr{plan_.state, {}};
     switch (plan_.state) {
       case StateId::kApproach:
@@ -1201,7 +1182,30 @@ class ChairPushHooks final : public EpisodeHooks {
   bool finished() const override { return plan_.state == StateId::kDone; }
 
   double lateral_rms_m() const { return lateral_.rms(); }
-  double clearance_m() const { return clearance_; }
+  // Reserves room for the poses of an episode of `ticks` ticks.
+  void reserve(std::int64_t ticks) { poses_.reserve(static_cast<std::size_t>(ticks / 10 + 2)); }
+  // The smallest FCL distance over the episode of the chair's parts and the platform to the
+  // obstacles and the table's legs, and of the platform to the
+  // table's top (the chair's seat goes under it on purpose).
+  double clearance_m() {
+    double clearance = std::numeric_limits<double>::infinity();
+    for (const auto& [X_WChair, X_WPlatform] : poses_) {
+      geometry_.set_pose(geo_chair_, X_WChair);
+      geometry_.set_pose(geo_platform_, X_WPlatform);
+      for (int o : geo_obstacles_) {
+        clearance = std::min(clearance, geometry_.distance(geo_chair_, o).distance_m);
+        clearance = std::min(clearance, geometry_.distance(geo_platform_, o).distance_m);
+      }
+      for (int l : geo_legs_) {
+        clearance = std::min(clearance, geometry_.distance(geo_chair_, l).distance_m);
+        clearance = std::min(clearance, geometry_.distance(geo_platform_, l).distance_m);
+      }
+      for (int t : geo_table_top_) {
+        clearance = std::min(clearance, geometry_.distance(geo_platform_, t).distance_m);
+      }
+    }
+    return clearance;
+  }
   const std::array<double, 3>& motion() const { return motion_; }
   const Planar& final_chair() const { return final_chair_; }
 
@@ -1245,7 +1249,6 @@ class ChairPushHooks final : public EpisodeHooks {
     trace_.set(col_platform_[1], platform.y);
     trace_.set(col_platform_[2], platform.yaw);
     for (int k = 0; k < 3; ++k) trace_.set(col_motion_[k], motion_[k]);
-    trace_.set(col_clearance_, clearance_);
     for (int a = 0; a < 2; ++a) {
       for (int k = 0; k < 3; ++k) trace_.set(col_tcp_[a][k], arms_[a]->tcp_W().translation()[k]);
       trace_.set(col_force_[a], arms_[a]->F_W().norm());
@@ -1269,6 +1272,7 @@ class ChairPushHooks final : public EpisodeHooks {
   std::vector<BodyHandle> obstacle_bodies_;
   std::vector<BodyHandle> table_bodies_;
   std::vector<int> platform_dofs_;
+  std::array<int, 2> hand_links_ = {-1, -1};
   std::vector<int> torso_dofs_;
   std::array<std::vector<int>, 2> arm_dofs_;
   Eigen::VectorXd q_;
@@ -1280,7 +1284,7 @@ class ChairPushHooks final : public EpisodeHooks {
   std::vector<int> geo_obstacles_;
   std::vector<int> geo_legs_;
   std::vector<int> geo_table_top_;
-  double clearance_ = std::numeric_limits<double>::infinity();
+  std::vector<std::pair<Eigen::Isometry3d, Eigen::Isometry3d>> poses_;
   long tick_ = 0;
   double next_vision_s_ = 0.0;
   WindowStats lateral_;
@@ -1296,7 +1300,6 @@ class ChairPushHooks final : public EpisodeHooks {
   int col_lateral_;
   int col_platform_[3];
   int col_motion_[3];
-  int col_clearance_;
   int col_tcp_[2][3];
   int col_force_[2];
 };
@@ -1328,29 +1331,31 @@ Eigen::MatrixXd planar_demo(const std::vector<Planar>& via, const std::vector<do
     const double s = span > 0.0 ? minimum_jerk((t - times[seg - 1]) / span) : 1.0;
     const Planar& a = via[seg - 1];
     const Planar& b = via[seg];
-    demo.row(i) << a.x + s * (b.x - a.x), a.y + s * (b.y - a.y),
-        a.yaw + s * wrap(b.yaw - a.yaw);
+    demo.row(i) << a.x + s * (b.x - a.x), a.y + s * (b.y - a.y), a.yaw + s * wrap(b.yaw - a.yaw);
   }
   return demo;
 }
 
 // A collision-free route for a planar pose from `start` to `goal`: straight if it is free, else
 // through the one via point of a 0.2 m grid over the room (+-4 m) that gives the shortest free
-// route; `blocked` says whether a pose collides. Each leg is checked every 2 cm and 2 degrees
-// (position and heading interpolated as the minimum-jerk demonstration does). Empty when no
-// route is found.
+// route; `blocked` says whether a pose comes closer to an obstacle than the planner's margin.
+// Each leg is checked every 2 cm and 2 degrees (position and heading interpolated as the
+// minimum-jerk demonstration does); a start inside the margin may be left along the first leg.
+// Empty when no route is found.
 template <class Blocked>
 std::vector<Planar> plan_route(const Planar& start, const Planar& goal, Blocked&& blocked) {
   const auto leg_free = [&](const Planar& a, const Planar& b) {
+    bool leaving = blocked(a);
     const double dyaw = wrap(b.yaw - a.yaw);
-    const int n = std::max(
-        2, static_cast<int>(std::ceil(std::max((b.p() - a.p()).norm() / 0.02,
-                                               std::abs(dyaw) / (2.0 * kDegToRad)))));
+    const int n =
+        std::max(2, static_cast<int>(std::ceil(std::max((b.p() - a.p()).norm() / 0.02,
+                                                        std::abs(dyaw) / (2.0 * kDegToRad)))));
     for (int i = 0; i <= n; ++i) {
       const double s = static_cast<double>(i) / n;
-      if (blocked(Planar{a.x + s * (b.x - a.x), a.y + s * (b.y - a.y), a.yaw + s * dyaw})) {
-        return false;
-      }
+      const bool hit =
+          blocked(Planar{a.x + s * (b.x - a.x), a.y + s * (b.y - a.y), a.yaw + s * dyaw});
+      if (hit && !leaving) return false;
+      leaving = leaving && hit;
     }
     return true;
   };
@@ -1398,7 +1403,8 @@ class ChairPushTask final : public Task {
     const Planar table{c.table_x_m, c.table_y_m, c.table_yaw_deg * kDegToRad};
     const Planar target_true = chair_target(c, table);
     Planar chair0{c.chair_x_m, c.chair_y_m, c.chair_yaw_deg * kDegToRad};
-    if (c.path == PathKind::kStraight) chair0 = target_true.compose({-c.straight_length_m, 0.0, 0.0});
+    if (c.path == PathKind::kStraight)
+      chair0 = target_true.compose({-c.straight_length_m, 0.0, 0.0});
     const std::vector<Obstacle> obstacles = obstacles_for(c, chair0, target_true);
     const Planar robot0{c.robot_x_m, c.robot_y_m, c.robot_yaw_deg * kDegToRad};
     check_scene(c, table, chair0, robot0, obstacles);
@@ -1496,9 +1502,9 @@ class ChairPushTask final : public Task {
       for (std::size_t i = 1; i < route.size(); ++i) {
         route[i].yaw = route[i - 1].yaw + wrap(route[i].yaw - route[i - 1].yaw);
         const double len = (route[i].p() - route[i - 1].p()).norm();
-        times.push_back(times.back() + std::max({1.0, 1.875 * len / speed_m_s,
-                                                 std::abs(route[i].yaw - route[i - 1].yaw) /
-                                                     yaw_rate}));
+        times.push_back(times.back() +
+                        std::max({1.0, 1.875 * len / speed_m_s,
+                                  std::abs(route[i].yaw - route[i - 1].yaw) / yaw_rate}));
       }
       return times;
     };
@@ -1513,9 +1519,9 @@ class ChairPushTask final : public Task {
 
     // The world.
     const ChairGeometry geometry = chair_geometry(c.chair_mass_kg);
-    BulletArmsWorld arms_world(build_scene(scene_spec(c, table, chair0, obstacles, geometry),
-                                           *context.assets),
-                               arm_specs(c), JointHold{c.hip_stiffness, c.hip_damping});
+    BulletArmsWorld arms_world(
+        build_scene(scene_spec(c, table, chair0, obstacles, geometry), *context.assets),
+        arm_specs(c), JointHold{c.hip_stiffness, c.hip_damping});
     arms_world.set_robot_configuration(0, q0);
     World& w = arms_world.scene().world();
     const MultiBodyHandle robot = arms_world.scene().robot("armar");
@@ -1541,16 +1547,17 @@ class ChairPushTask final : public Task {
         merged.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
       }
     }
-    ChairPushHooks hooks(context.trace, c, plan, arms_world, arm_ptrs, grasps, geometry.com_C,
-                         dt_s, vision, result.states, obstacles, table, make_mesh_bvh(merged));
+    ChairPushHooks hooks(context.trace, c, plan, arms_world, arm_ptrs, grasps, geometry.com_C, dt_s,
+                         vision, result.states, obstacles, table, make_mesh_bvh(merged));
     hooks.begin(StateId::kApproach);
+    result.states.reserve(16);  // the loop's transitions allocate nothing
     // The budget: every state's timeout.
     clock.ticks = clock.ticks_in(plan.approach_s + 3.0 + c.reach_s + 1.0 + plan.path_s +
                                  c.settle_s + c.release_s + 1.0);
+    hooks.reserve(clock.ticks);
     ArmController* const arm_controllers[] = {controllers[0].get(), controllers[1].get()};
-    const EpisodeStats stats =
-        run_episode(clock, arms_world, arm_controllers, PeerChannelParams{},
-                    PeerTopology::none(2), hooks, context);
+    const EpisodeStats stats = run_episode(clock, arms_world, arm_controllers, PeerChannelParams{},
+                                           PeerTopology::none(2), hooks, context);
     result.take(stats);
     if (!result.states.empty()) result.states.back().exit_s = stats.sim_time_s;
 
@@ -1559,8 +1566,8 @@ class ChairPushTask final : public Task {
     m.set("final_position_error_m", (chair_end.p() - target_true.p()).norm());
     m.set("final_yaw_error_deg", std::abs(wrap(chair_end.yaw - target_true.yaw)) / kDegToRad);
     m.set("lateral_rms_m", hooks.lateral_rms_m());
-    m.set("min_obstacle_clearance_m",
-          std::isfinite(hooks.clearance_m()) ? hooks.clearance_m() : 10.0);
+    const double clearance_m = hooks.clearance_m();
+    m.set("min_obstacle_clearance_m", std::isfinite(clearance_m) ? clearance_m : 10.0);
     const auto& motion = hooks.motion();
     m.set("platform_motion", motion[0]);
     m.set("torso_motion", motion[1]);
@@ -1687,16 +1694,6 @@ class ChairPushTask final : public Task {
       const std::vector<BasePose> ranked = ranked_base_poses(targets, query, root_z, 40);
       // The first candidate whose hands' full poses (position and orientation) IK reaches with
       // the torso and arm (right_torso_arm / left_torso_arm).
-      if (std::getenv("CHAIR_DEBUG")) {
-        const std::vector<BasePose> all = ranked_base_poses(targets, query, root_z, 100000);
-        for (const BasePose& pose : all) {
-          Eigen::VectorXd qq;
-          if (!on_own_side(option.hands, grasp_W, pose)) continue;
-          if (!ik_reaches(model, q0, option.hands, grasp_W, pose, qq)) continue;
-          const Planar b = chair.inverse().compose({pose.x_m, pose.y_m, pose.yaw_rad});
-          std::printf("FEAS %s %.2f %.2f %.0f %.3f\n", option.name, b.x, b.y, wrap(b.yaw) / kDegToRad, pose.manipulability);
-        }
-      }
       for (const BasePose& pose : ranked) {
         if (pose.manipulability <= best_m) break;
         if (!on_own_side(option.hands, grasp_W, pose)) continue;
@@ -1783,7 +1780,7 @@ class ChairPushTask final : public Task {
     }
     for (const Obstacle& o : obstacles) {
       if (obstacle_distance(chair.p(), o) < kChairFootprintM ||
-          obstacle_distance(robot.p(), o) < kPlatformRadiusM ||
+          obstacle_distance(robot.p(), o) < kRobotEnvelopeM ||
           table_distance(o.centre, table) < 0.5 * kObstacleSizeM) {
         refuse("obstacle.layout " + choice_name(kLayouts, c.layout) + ": an obstacle at (" +
                format_double(o.centre.x()) + ", " + format_double(o.centre.y()) +
@@ -1838,8 +1835,8 @@ class ChairPushTask final : public Task {
       b.name = "obstacle_" + std::to_string(i);
       b.size_m = Eigen::Vector3d(kObstacleSizeM, kObstacleSizeM, kObstacleHeightM);
       b.mass_kg = 0.0;
-      b.X_WB = Planar{obstacles[i].centre.x(), obstacles[i].centre.y(), 0.0}.iso(
-          0.5 * kObstacleHeightM);
+      b.X_WB =
+          Planar{obstacles[i].centre.x(), obstacles[i].centre.y(), 0.0}.iso(0.5 * kObstacleHeightM);
       spec.bodies.push_back(b);
     }
     BodySpec chair_spec;
