@@ -101,6 +101,7 @@ if(TARGET tandem_tasks)
   tandem_add_test(tasks/box_carry_test.cpp LIBS tandem::tasks)
   tandem_add_test(tasks/table_wipe_test.cpp LIBS tandem::tasks)
   tandem_add_test(tasks/carpet_carry_test.cpp LIBS tandem::tasks)
+  tandem_add_test(tasks/chair_push_test.cpp LIBS tandem::tasks)
   tandem_add_test(tasks/bullet_arms_test.cpp LIBS tandem::tasks)
   tandem_add_test(tasks/trace_metrics_test.cpp LIBS tandem::tasks)
   tandem_add_test(tasks/task_registry_test.cpp LIBS tandem::tasks)
@@ -127,6 +128,7 @@ if(TARGET tandem)
   tandem_add_report_test(box_carry box-carry box --controller fb --set epochs=1
                          --set record.contacts=true)
   tandem_add_report_test(carpet_carry carpet-carry bar_a --controller fb --set epochs=1)
+  tandem_add_report_test(chair_push chair-push chair --set grasp.hands=right)
   tandem_add_report_test(table_wipe table-wipe lwr/lwr_pad --controller diff --set periods=1
                          --set record.contacts=true)
   tandem_add_report_test(moving_contact moving-contact none --controller fb+ff

@@ -1470,6 +1470,8 @@ class ChairPushTask final : public Task {
     // The push: the chair clear of the obstacles and table legs, the robot behind it (where it
     // will stand relative to the chair) clear of the obstacles and the table.
     const Planar platform_C = plan.estimate.chair.inverse().compose(plan.base_goal);
+    std::vector<BoxPiece> legs = table_pieces(plan.estimate.table);
+    legs.erase(legs.begin());  // the top: the seat goes under it
     const auto chair_blocked = [&](const Planar& chair) {
       const Planar robot = chair.compose(platform_C);
       for (const Obstacle& o : plan.estimate.obstacles) {
@@ -1477,6 +1479,11 @@ class ChairPushTask final : public Task {
             obstacle_distance(robot.p(), o) < kRobotEnvelopeM + half_margin) {
           return true;
         }
+      }
+      for (const BoxPiece& leg : legs) {
+        const Eigen::Vector2d d =
+            Planar::of(leg.X_W).inverse_apply(chair.p()).cwiseAbs() - 0.5 * leg.size.head<2>();
+        if (d.cwiseMax(0.0).norm() < kChairFootprintM + half_margin) return true;
       }
       return table_distance(robot.p(), plan.estimate.table) < kPlatformRadiusM + half_margin;
     };

@@ -1,0 +1,200 @@
+// The `chair-push` task: ARMAR-III pushes an office chair under a table in Bullet (report 2.2).
+// The statechart picks a grasp and a base pose from the arms' reachability maps, approaches,
+// grasps and pushes; the chair controller (report Fig 2.6) closes the push on the chair's
+// measured pose.
+#include <gtest/gtest.h>
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "tandem/core/input_error.hpp"
+#include "tandem/engine/trace_recorder.hpp"
+#include "tandem/tasks/runner.hpp"
+#include "tandem/tasks/scenario.hpp"
+#include "tandem/tasks/task_registry.hpp"
+
+namespace tandem {
+namespace {
+
+using Settings = std::map<std::string, std::string>;
+
+RunOutcome run_chair(const std::string& controller, const Settings& set = {},
+                     std::uint64_t seed = 1) {
+  const TaskRegistry registry = make_builtin_registry();
+  const Task& task = registry.get("chair-push");
+  std::vector<ParamOverride> overrides;
+  for (const auto& [name, value] : set) overrides.push_back(parse_set_argument(name + "=" + value));
+  return run_task(task, controller, resolve_params(task.describe(), overrides), seed);
+}
+
+std::string label(const RunOutcome& o, const std::string& name) {
+  for (const auto& [key, value] : o.result.labels) {
+    if (key == name) return value;
+  }
+  return "";
+}
+
+std::string describe(const RunOutcome& o) {
+  const MetricSet& m = o.result.metrics;
+  return o.result.status.to_string() + ", grasp " + label(o, "grasp") + ", final " +
+         std::to_string(m.get("final_position_error_m")) + " m " +
+         std::to_string(m.get("final_yaw_error_deg")) + " deg, lateral rms " +
+         std::to_string(m.get("lateral_rms_m")) + " m, clearance " +
+         std::to_string(m.get("min_obstacle_clearance_m")) + " m";
+}
+
+// Report Fig 2.7 over 5 seeds, with the caster friction and the vision noise of the defaults
+// (localization 2 cm and 2 degrees, tracking 5 mm and 1 degree): pushing with one hand along a
+// straight line, the chair controller keeps the chair on the line at most 0.3 times as far off
+// it (rms across the line, mean over the seeds) as the open-loop push. Measured: 5.8 mm against
+// 28.4 mm (0.20). Open loop the chair keeps the localization's offset and turns about the
+// compliant grasp as the casters' friction pulls it (up to 7 degrees); closed, the controller
+// removes both. The ratio holds for caster friction 0.04 to 0.15 (tested at 0.15 below).
+void expect_chair_control_cuts_lateral_error(const Settings& extra, double max_ratio) {
+  Settings set = {{"path.kind", "straight"}, {"grasp.hands", "right"}};
+  for (const auto& [k, v] : extra) set[k] = v;
+  double closed = 0.0;
+  double open = 0.0;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    const RunOutcome c = run_chair("chair-control", set, seed);
+    const RunOutcome o = run_chair("open-loop", set, seed);
+    ASSERT_EQ(c.result.metrics.get("done"), 1.0) << describe(c);
+    ASSERT_EQ(o.result.metrics.get("done"), 1.0) << describe(o);
+    EXPECT_EQ(label(c, "grasp"), "right");
+    // The chair controller also puts the chair in place.
+    EXPECT_LE(c.result.metrics.get("final_position_error_m"), 0.05) << describe(c);
+    closed += c.result.metrics.get("lateral_rms_m") / 5.0;
+    open += o.result.metrics.get("lateral_rms_m") / 5.0;
+  }
+  EXPECT_GT(open, 0.01);  // the open-loop push does drift
+  EXPECT_LE(closed, max_ratio * open) << closed << " m against " << open << " m";
+}
+
+TEST(ChairPush, ChairControlKeepsTheOneHandStraightPushOnItsLine) {
+  expect_chair_control_cuts_lateral_error({}, 0.3);
+}
+
+// Stickier casters turn the chair further open loop (11 degrees); the chair controller holds the
+// line as well as before (measured 6.5 mm against 41.7 mm).
+TEST(ChairPush, ChairControlHoldsTheLineWithStickyCasters) {
+  expect_chair_control_cuts_lateral_error({{"chair.caster_friction", "0.15"}}, 0.3);
+}
+
+// With the chair controller the chair ends under the table within 5 cm and 5 degrees of its
+// target from start poses spread over the room (chair and robot anywhere, the chair facing
+// anywhere, with and without obstacles), with no contact of robot or chair with an obstacle or
+// a table leg (min_obstacle_clearance_m > 0, FCL distances over the run).
+TEST(ChairPush, EndsUnderTheTableFromStartPosesAcrossTheRoom) {
+  const std::vector<Settings> starts = {
+      {},
+      {{"chair.x_m", "-0.5"},
+       {"chair.y_m", "-1.0"},
+       {"chair.yaw_deg", "-30"},
+       {"robot.x_m", "-2.0"},
+       {"robot.y_m", "0.5"},
+       {"robot.yaw_deg", "90"}},
+      {{"chair.x_m", "0.0"},
+       {"chair.y_m", "1.5"},
+       {"chair.yaw_deg", "-60"},
+       {"robot.x_m", "-1.5"},
+       {"robot.y_m", "2.5"}},
+      {{"chair.x_m", "-1.0"},
+       {"chair.y_m", "0.0"},
+       {"chair.yaw_deg", "0"},
+       {"robot.x_m", "-2.5"},
+       {"robot.y_m", "-1.5"},
+       {"robot.yaw_deg", "45"},
+       {"obstacle.layout", "front"}},
+      {{"chair.x_m", "-0.8"},
+       {"chair.y_m", "1.0"},
+       {"chair.yaw_deg", "170"},
+       {"robot.x_m", "-2.5"},
+       {"robot.y_m", "0.0"}},
+      {{"chair.x_m", "-1.5"},
+       {"chair.y_m", "-2.0"},
+       {"chair.yaw_deg", "90"},
+       {"robot.x_m", "0.0"},
+       {"robot.y_m", "-3.0"},
+       {"robot.yaw_deg", "180"},
+       {"obstacle.layout", "right"}},
+  };
+  for (const Settings& start : starts) {
+    const RunOutcome o = run_chair("chair-control", start);
+    EXPECT_TRUE(o.result.status.is_ok()) << describe(o);
+    EXPECT_EQ(o.result.plant, Plant::kBullet);
+    EXPECT_LE(o.result.metrics.get("final_position_error_m"), 0.05) << describe(o);
+    EXPECT_LE(o.result.metrics.get("final_yaw_error_deg"), 5.0) << describe(o);
+    EXPECT_GT(o.result.metrics.get("min_obstacle_clearance_m"), 0.0) << describe(o);
+    // The statechart went through every state in order and ended Done.
+    std::vector<std::string> names;
+    for (const auto& s : o.result.states) names.push_back(s.name);
+    EXPECT_EQ(names,
+              (std::vector<std::string>{"LocalizeChair", "ComputeTargetRobotPose", "ApproachChair",
+                                        "GraspChair", "PushChair", "Release", "Done"}));
+    for (std::size_t i = 1; i < o.result.states.size(); ++i) {
+      EXPECT_GE(o.result.states[i].enter_s, o.result.states[i - 1].exit_s - 1e-9);
+    }
+  }
+}
+
+// Report Fig 2.4 b-d: the grasp follows the obstacles. An obstacle behind the chair's left half
+// leaves only the left hand (the robot stands behind the right half, from where the right hand
+// would have to reach across its body); behind its right half only the right; none: both hands.
+// Forcing a grasp the layout excludes ends `failed:no-feasible-grasp`.
+TEST(ChairPush, TheGraspFollowsTheObstacles) {
+  const std::map<std::string, std::string> chosen = {
+      {"left", "left"}, {"right", "right"}, {"none", "both"}};
+  for (const auto& [layout, grasp] : chosen) {
+    const RunOutcome o = run_chair("chair-control", {{"obstacle.layout", layout}});
+    EXPECT_EQ(label(o, "grasp"), grasp) << layout;
+    EXPECT_TRUE(o.result.status.is_ok()) << layout << ": " << describe(o);
+    for (const std::string other : {"left", "right", "both"}) {
+      if (layout == "none" || other == grasp) continue;
+      const RunOutcome forced =
+          run_chair("chair-control", {{"obstacle.layout", layout}, {"grasp.hands", other}});
+      EXPECT_EQ(forced.result.status.to_string(), "failed:no-feasible-grasp")
+          << layout << " " << other;
+    }
+  }
+}
+
+// Obstacles behind both halves and further out: no grasp is feasible, and the run says so before
+// any physics.
+TEST(ChairPush, NoFeasibleGraspFailsBeforeAnyPhysics) {
+  const RunOutcome o = run_chair("chair-control", {{"obstacle.layout", "blocked"}});
+  EXPECT_EQ(o.result.status.to_string(), "failed:no-feasible-grasp");
+  EXPECT_EQ(o.result.physics_steps, 0);
+  ASSERT_FALSE(o.result.states.empty());
+  EXPECT_EQ(o.result.states.back().name, "Failed");
+}
+
+// The weighted damped pseudo-inverse W = diag(100 I3, 10 I2, I7) moves the platform least: over
+// a one-hand push the platform's joint motion (sum of |dq|, m and rad as W weighs them, measured
+// in Bullet) is smaller than the arm's (measured 1.3 against 5.3).
+TEST(ChairPush, TheWeightedIkMovesThePlatformLessThanTheArm) {
+  const RunOutcome o = run_chair("chair-control", {{"grasp.hands", "right"}});
+  ASSERT_TRUE(o.result.status.is_ok()) << describe(o);
+  const MetricSet& m = o.result.metrics;
+  EXPECT_GT(m.get("platform_motion"), 0.5);  // it did move: the push is 1.5 m
+  EXPECT_LT(m.get("platform_motion"), m.get("arm_motion"));
+  EXPECT_LT(m.get("platform_share"), 0.5);
+}
+
+TEST(ChairPush, SameSeedSameTrace) {
+  const RunOutcome a = run_chair("chair-control", {{"grasp.hands", "right"}}, 3);
+  const RunOutcome b = run_chair("chair-control", {{"grasp.hands", "right"}}, 3);
+  const RunOutcome c = run_chair("chair-control", {{"grasp.hands", "right"}}, 4);
+  EXPECT_EQ(a.trace.to_csv(), b.trace.to_csv());
+  EXPECT_NE(a.trace.to_csv(), c.trace.to_csv());  // the vision noise is seeded
+}
+
+TEST(ChairPush, RefusesAChairStandingInTheTable) {
+  EXPECT_THROW(run_chair("chair-control", {{"chair.x_m", "1.9"}, {"chair.y_m", "0.0"}}),
+               InputError);
+  EXPECT_THROW(run_chair("chair-control", {{"robot.x_m", "0.3"}, {"robot.y_m", "0.5"}}),
+               InputError);
+}
+
+}  // namespace
+}  // namespace tandem
