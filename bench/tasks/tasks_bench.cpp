@@ -95,6 +95,18 @@ void BM_TableWipePeriodDiff(benchmark::State& state) {
 }
 BENCHMARK(BM_TableWipePeriodDiff)->Unit(benchmark::kMillisecond);
 
+// chair-push: the whole statechart (plan, approach, grasp, push, release) with a one-hand grasp
+// (the 12-dof weighted IK every tick) and with both hands.
+void BM_ChairPushOneHand(benchmark::State& state) {
+  run_bullet(state, "chair-push", "chair-control",
+             {tandem::parse_set_argument("grasp.hands=right")});
+}
+BENCHMARK(BM_ChairPushOneHand)->Unit(benchmark::kMillisecond);
+void BM_ChairPushTwoHands(benchmark::State& state) {
+  run_bullet(state, "chair-push", "chair-control", {});
+}
+BENCHMARK(BM_ChairPushTwoHands)->Unit(benchmark::kMillisecond);
+
 // One tick of a lossy, delayed channel: send, then receive.
 void BM_PeerChannelTick(benchmark::State& state) {
   std::mt19937_64 rng(1);

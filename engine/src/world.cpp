@@ -171,8 +171,7 @@ BodyHandle World::add_mesh_body(std::string name, std::shared_ptr<const Triangle
   return add_body(std::move(name), std::move(body), mass_kg, X_WB, material);
 }
 
-BodyHandle World::add_compound_body(std::string name,
-                                    const std::vector<std::shared_ptr<const TriangleMesh>>& parts,
+BodyHandle World::add_compound_body(std::string name, const std::vector<CompoundPart>& parts,
                                     double mass_kg, const Eigen::Isometry3d& X_WB,
                                     const ContactMaterial& material) {
   require(!parts.empty(), "compound body '" + name + "': no parts");
@@ -180,15 +179,32 @@ BodyHandle World::add_compound_body(std::string name,
   auto compound = std::make_unique<btCompoundShape>(false, static_cast<int>(parts.size()));
   auto merged = std::make_shared<TriangleMesh>();
   merged->source = name;
-  for (const auto& part : parts) {
-    require(part != nullptr && !part->triangles.empty(),
-            "compound body '" + name + "': empty part");
-    compound->addChildShape(btTransform::getIdentity(),
-                            impl_->keep(detail::make_convex_hull(*part)));
+  for (const CompoundPart& part : parts) {
+    require(part.mesh != nullptr && !part.mesh->triangles.empty(),
+            "compound body '" + name + "': a part without a mesh");
+    switch (part.shape) {
+      case CompoundPart::Shape::kHull:
+        compound->addChildShape(btTransform::getIdentity(),
+                                impl_->keep(detail::make_convex_hull(*part.mesh)));
+        break;
+      case CompoundPart::Shape::kBox:
+        require(part.size_m.allFinite() && part.size_m.minCoeff() > 0.0,
+                "compound body '" + name + "': a box part needs size_m > 0");
+        compound->addChildShape(
+            to_bt(part.X_BP),
+            impl_->keep(std::make_unique<btBoxShape>(to_bt(Eigen::Vector3d(part.size_m / 2)))));
+        break;
+      case CompoundPart::Shape::kSphere:
+        require(std::isfinite(part.radius_m) && part.radius_m > 0.0,
+                "compound body '" + name + "': a sphere part needs radius_m > 0");
+        compound->addChildShape(to_bt(part.X_BP),
+                                impl_->keep(std::make_unique<btSphereShape>(part.radius_m)));
+        break;
+    }
     const int offset = static_cast<int>(merged->vertices_m.size());
-    merged->vertices_m.insert(merged->vertices_m.end(), part->vertices_m.begin(),
-                              part->vertices_m.end());
-    for (const auto& t : part->triangles) {
+    merged->vertices_m.insert(merged->vertices_m.end(), part.mesh->vertices_m.begin(),
+                              part.mesh->vertices_m.end());
+    for (const auto& t : part.mesh->triangles) {
       merged->triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
     }
   }

@@ -96,8 +96,8 @@ void check_body(const BodySpec& body) {
       if (!body.mesh_parts.empty()) {
         if (body.mass_kg <= 0.0) throw InputError(context + ": mesh_parts need a mass > 0");
         for (const auto& part : body.mesh_parts) {
-          if (part == nullptr) throw InputError(context + ": a mesh part is empty");
-          with_context(context, [&] { validate_mesh(*part); });
+          if (part.mesh == nullptr) throw InputError(context + ": a mesh part is empty");
+          with_context(context, [&] { validate_mesh(*part.mesh); });
         }
         break;
       }

@@ -100,6 +100,9 @@ constexpr double kRobotEnvelopeM = 0.6;
 constexpr double kCasterCircleM = 0.30;
 constexpr double kCasterRadiusM = 0.03;
 constexpr double kChairFootprintM = kCasterCircleM + kCasterRadiusM;
+// Every part of the chair lies within this horizontal distance of its centre of mass [m] (the
+// back's and the seat's corners; the centre of mass is 2 cm behind the column).
+constexpr double kChairReachM = 0.40;
 // The chair's back: its rear face is this far behind the column, its top this high [m].
 constexpr double kBackRearM = 0.27;
 constexpr double kBackTopM = 0.95;
@@ -400,9 +403,10 @@ std::shared_ptr<TriangleMesh> sphere_mesh(const Eigen::Vector3d& centre, double 
   return mesh;
 }
 
-// The chair's parts as meshes in its body frame B (its centre of mass) and where B sits in C.
+// The chair's parts in its body frame B (its centre of mass): boxes and caster spheres, each
+// with its mesh for recordings and FCL; and where B sits in C.
 struct ChairGeometry {
-  std::vector<std::shared_ptr<const TriangleMesh>> parts_B;
+  std::vector<CompoundPart> parts_B;
   Eigen::Vector3d com_C = Eigen::Vector3d::Zero();
 };
 
@@ -416,13 +420,19 @@ ChairGeometry chair_geometry(double mass_kg) {
   }
   g.com_C /= total;
   for (const ChairPart& p : parts) {
+    CompoundPart part;
+    part.X_BP = Eigen::Translation3d(p.centre_C - g.com_C) *
+                Eigen::AngleAxisd(part_yaw(p), Eigen::Vector3d::UnitZ());
     if (p.size_m.x() == 0.0) {
-      g.parts_B.push_back(sphere_mesh(p.centre_C - g.com_C, kCasterRadiusM));
+      part.shape = CompoundPart::Shape::kSphere;
+      part.radius_m = kCasterRadiusM;
+      part.mesh = sphere_mesh(p.centre_C - g.com_C, kCasterRadiusM);
     } else {
-      const Eigen::Isometry3d X = Eigen::Translation3d(p.centre_C - g.com_C) *
-                                  Eigen::AngleAxisd(part_yaw(p), Eigen::Vector3d::UnitZ());
-      g.parts_B.push_back(box_mesh(X, p.size_m));
+      part.shape = CompoundPart::Shape::kBox;
+      part.size_m = p.size_m;
+      part.mesh = box_mesh(part.X_BP, p.size_m);
     }
+    g.parts_B.push_back(std::move(part));
   }
   return g;
 }
@@ -1053,6 +1063,8 @@ class ChairPushHooks final : public EpisodeHooks {
     geo_platform_ =
         geometry_.add_sphere("platform", kPlatformRadiusM, Eigen::Isometry3d::Identity());
     for (std::size_t i = 0; i < obstacles.size(); ++i) {
+      footprints_.push_back({Planar{obstacles[i].centre.x(), obstacles[i].centre.y(), 0.0},
+                             Eigen::Vector2d::Constant(0.5 * kObstacleSizeM)});
       geo_obstacles_.push_back(geometry_.add_box(
           "obstacle_" + std::to_string(i),
           Eigen::Vector3d(kObstacleSizeM, kObstacleSizeM, kObstacleHeightM),
@@ -1063,6 +1075,7 @@ class ChairPushHooks final : public EpisodeHooks {
       const int id =
           geometry_.add_box("table_" + std::to_string(geometry_.size()), piece.size, piece.X_W);
       (piece.is_top ? geo_table_top_ : geo_legs_).push_back(id);
+      if (!piece.is_top) footprints_.push_back({Planar::of(piece.X_W), 0.5 * piece.size.head<2>()});
     }
     col_state_ = trace.add_column("state");
     col_chair_[0] = trace.add_column("chair_x_m");
@@ -1189,16 +1202,27 @@ class ChairPushHooks final : public EpisodeHooks {
   // table's top (the chair's seat goes under it on purpose).
   double clearance_m() {
     double clearance = std::numeric_limits<double>::infinity();
+    // The obstacles and legs in the order of footprints_.
+    std::vector<int> pieces = geo_obstacles_;
+    pieces.insert(pieces.end(), geo_legs_.begin(), geo_legs_.end());
     for (const auto& [X_WChair, X_WPlatform] : poses_) {
       geometry_.set_pose(geo_chair_, X_WChair);
       geometry_.set_pose(geo_platform_, X_WPlatform);
-      for (int o : geo_obstacles_) {
-        clearance = std::min(clearance, geometry_.distance(geo_chair_, o).distance_m);
-        clearance = std::min(clearance, geometry_.distance(geo_platform_, o).distance_m);
-      }
-      for (int l : geo_legs_) {
-        clearance = std::min(clearance, geometry_.distance(geo_chair_, l).distance_m);
-        clearance = std::min(clearance, geometry_.distance(geo_platform_, l).distance_m);
+      const Eigen::Vector2d chair_xy = X_WChair.translation().head<2>();
+      const Eigen::Vector2d platform_xy = X_WPlatform.translation().head<2>();
+      for (std::size_t i = 0; i < pieces.size(); ++i) {
+        // The exact (FCL) distance only where the footprints' distance, less the chair's or the
+        // platform's reach from its centre, could beat the smallest so far.
+        const Footprint& f = footprints_[i];
+        const auto apart = [&](const Eigen::Vector2d& p) {
+          return (f.pose.inverse_apply(p).cwiseAbs() - f.half).cwiseMax(0.0).norm();
+        };
+        if (apart(chair_xy) - kChairReachM < clearance) {
+          clearance = std::min(clearance, geometry_.distance(geo_chair_, pieces[i]).distance_m);
+        }
+        if (apart(platform_xy) - kPlatformRadiusM < clearance) {
+          clearance = std::min(clearance, geometry_.distance(geo_platform_, pieces[i]).distance_m);
+        }
       }
       for (int t : geo_table_top_) {
         clearance = std::min(clearance, geometry_.distance(geo_platform_, t).distance_m);
@@ -1285,6 +1309,11 @@ class ChairPushHooks final : public EpisodeHooks {
   std::vector<int> geo_legs_;
   std::vector<int> geo_table_top_;
   std::vector<std::pair<Eigen::Isometry3d, Eigen::Isometry3d>> poses_;
+  struct Footprint {
+    Planar pose;
+    Eigen::Vector2d half;
+  };
+  std::vector<Footprint> footprints_;  // of the obstacles, then the legs
   long tick_ = 0;
   double next_vision_s_ = 0.0;
   WindowStats lateral_;
@@ -1546,11 +1575,11 @@ class ChairPushTask final : public Task {
     }
     std::array<ChairArmController*, 2> arm_ptrs = {controllers[0].get(), controllers[1].get()};
     TriangleMesh merged;
-    for (const auto& part : geometry.parts_B) {
+    for (const CompoundPart& part : geometry.parts_B) {
       const int offset = static_cast<int>(merged.vertices_m.size());
-      merged.vertices_m.insert(merged.vertices_m.end(), part->vertices_m.begin(),
-                               part->vertices_m.end());
-      for (const auto& t : part->triangles) {
+      merged.vertices_m.insert(merged.vertices_m.end(), part.mesh->vertices_m.begin(),
+                               part.mesh->vertices_m.end());
+      for (const auto& t : part.mesh->triangles) {
         merged.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
       }
     }

@@ -110,6 +110,19 @@ struct BodyGeometry {
   double ground_height_m = 0.0;                      ///< ground: z of its top face in W
 };
 
+/// One part of a compound body (World::add_compound_body), in the body frame B.
+struct CompoundPart {
+  enum class Shape { kHull, kBox, kSphere };
+  Shape shape = Shape::kHull;
+  /// What the part looks like in B (for recordings); kHull: also what it collides as (its
+  /// convex hull).
+  std::shared_ptr<const TriangleMesh> mesh;
+  /// kBox and kSphere: the primitive's frame in B (a box's centre and axes, a sphere's centre).
+  Eigen::Isometry3d X_BP = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();  ///< kBox edge lengths
+  double radius_m = 0.0;                             ///< kSphere
+};
+
 /// One contact point of the last step: where, and the force on body 0 of its pair.
 struct ContactPoint {
   Eigen::Vector3d p_W = Eigen::Vector3d::Zero();      ///< on body 1's surface [m]
@@ -178,12 +191,11 @@ class World {
   BodyHandle add_mesh_body(std::string name, std::shared_ptr<const TriangleMesh> mesh,
                            double mass_kg, const Eigen::Isometry3d& X_WB,
                            const ContactMaterial& material = {});
-  /// A dynamic body made of convex parts (a chair: its star, column, seat, back and casters),
-  /// each colliding as its convex hull, all in the body frame B, which Bullet takes as the
-  /// body's centre of mass: place the parts around it. Inertia of the parts' bounding box;
-  /// `mass_kg` > 0. The parts together are the body's mesh in recordings.
-  BodyHandle add_compound_body(std::string name,
-                               const std::vector<std::shared_ptr<const TriangleMesh>>& parts,
+  /// A dynamic body made of convex parts (a chair: its star, column, seat, back and casters), all
+  /// in the body frame B, which Bullet takes as the body's centre of mass: place the parts
+  /// around it. Each part collides as its primitive (CompoundPart) or as its mesh's convex hull;
+  /// its mesh is what recordings show. Inertia of the parts' bounding box; `mass_kg` > 0.
+  BodyHandle add_compound_body(std::string name, const std::vector<CompoundPart>& parts,
                                double mass_kg, const Eigen::Isometry3d& X_WB,
                                const ContactMaterial& material = {});
   /// The static floor: a 100 m x 100 m slab with its top face at z = height_m.

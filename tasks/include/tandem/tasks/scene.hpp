@@ -40,8 +40,9 @@ struct BodySpec {
   /// A mesh made in memory (a generated surface), used as is instead of `mesh` when set.
   std::shared_ptr<const TriangleMesh> mesh_data;
   /// A dynamic body of several convex parts (shape kMesh, mass > 0; a chair), each colliding as
-  /// its convex hull, in B (B is the body's centre of mass): used instead of `mesh` when set.
-  std::vector<std::shared_ptr<const TriangleMesh>> mesh_parts;
+  /// its primitive or its mesh's convex hull, in B (B is the body's centre of mass): used
+  /// instead of `mesh` when set (World::add_compound_body).
+  std::vector<CompoundPart> mesh_parts;
   /// [kg]; 0 makes the body static. A dynamic mesh collides as its convex hull.
   double mass_kg = 1.0;
   Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();  ///< [m]
