@@ -47,8 +47,8 @@ std::string describe(const RunOutcome& o) {
 // Report Fig 2.7 over 5 seeds, with the caster friction and the vision noise of the defaults
 // (localization 2 cm and 2 degrees, tracking 5 mm and 1 degree): pushing with one hand along a
 // straight line, the chair controller keeps the chair on the line at most 0.3 times as far off
-// it (rms across the line, mean over the seeds) as the open-loop push. Measured: 5.8 mm against
-// 28.4 mm (0.20). Open loop the chair keeps the localization's offset and turns about the
+// it (rms across the line, mean over the seeds) as the open-loop push. Measured: 5.4 mm against
+// 23.6 mm (0.23). Open loop the chair keeps the localization's offset and turns about the
 // compliant grasp as the casters' friction pulls it (up to 7 degrees); closed, the controller
 // removes both. The ratio holds for caster friction 0.04 to 0.15 (tested at 0.15 below).
 void expect_chair_control_cuts_lateral_error(const Settings& extra, double max_ratio) {
@@ -76,7 +76,7 @@ TEST(ChairPush, ChairControlKeepsTheOneHandStraightPushOnItsLine) {
 }
 
 // Stickier casters turn the chair further open loop (11 degrees); the chair controller holds the
-// line as well as before (measured 6.5 mm against 41.7 mm).
+// line as well as before (measured 6.5 mm against 38.5 mm).
 TEST(ChairPush, ChairControlHoldsTheLineWithStickyCasters) {
   expect_chair_control_cuts_lateral_error({{"chair.caster_friction", "0.15"}}, 0.3);
 }
