@@ -53,6 +53,18 @@ void Ilc::step(double progress, const Eigen::Ref<const Eigen::VectorXd>& error,
   ++counts_[k];
 }
 
+void Ilc::step(double progress, const Eigen::Ref<const Eigen::VectorXd>& error,
+               const Eigen::Ref<const Eigen::VectorXd>& feedback,
+               Eigen::Ref<Eigen::VectorXd> command) {
+  assert(error.size() == dofs() && feedback.size() == dofs() && command.size() == dofs());
+  feedforward(progress, command);
+  command += feedback;
+  const int k = grid_index(progress);
+  command_sum_.row(k) += command.transpose();
+  error_sum_.row(k) += error.transpose();
+  ++counts_[k];
+}
+
 void Ilc::fill_unvisited(Eigen::MatrixXd& values) const {
   const int m = params_.samples;
   int previous = -1;

@@ -36,32 +36,43 @@ RecursiveLearning::RecursiveLearning(int kernels, int dofs, const RecursiveLearn
       rls_(checked("recursive.kernels", kernels), checked("recursive.dofs", dofs), to_rls(params)),
       features_(Eigen::MatrixXd::Zero(kernels, params.delay_samples + 1)),
       errors_(Eigen::MatrixXd::Zero(dofs, params.delay_samples + 1)),
+      feedbacks_(Eigen::MatrixXd::Zero(dofs, params.delay_samples + 1)),
       sigma_(Eigen::VectorXd::Zero(dofs)),
       target_(Eigen::VectorXd::Zero(dofs)) {}
 
 void RecursiveLearning::learn(int slot, const Eigen::Ref<const Eigen::VectorXd>& lead_error) {
   rls_.predict(features_.col(slot), sigma_);
-  target_ = params_.q * (sigma_ + params_.feedback_gain * errors_.col(slot) +
-                         params_.learning_gain * lead_error);
+  target_ = params_.q * (sigma_ + feedbacks_.col(slot) + params_.learning_gain * lead_error);
   rls_.update(features_.col(slot), target_);
 }
 
 void RecursiveLearning::step(const BasisActivation& activation,
                              const Eigen::Ref<const Eigen::VectorXd>& error,
                              Eigen::Ref<Eigen::VectorXd> command) {
-  assert(activation.normalized.size() == kernels());
   assert(error.size() == dofs() && command.size() == dofs());
+  // The feedback C e(k), kept in command until it is recorded.
+  command = params_.feedback_gain * error;
+  step(activation, error, command, command);
+}
+
+void RecursiveLearning::step(const BasisActivation& activation,
+                             const Eigen::Ref<const Eigen::VectorXd>& error,
+                             const Eigen::Ref<const Eigen::VectorXd>& feedback,
+                             Eigen::Ref<Eigen::VectorXd> command) {
+  assert(activation.normalized.size() == kernels());
+  assert(error.size() == dofs() && feedback.size() == dofs() && command.size() == dofs());
   const int ring = params_.delay_samples + 1;
   features_.col(next_slot_) = activation.normalized;
   errors_.col(next_slot_) = error;
+  feedbacks_.col(next_slot_) = feedback;
   next_slot_ = next_slot_ + 1 == ring ? 0 : next_slot_ + 1;
   if (++pending_ == ring) {
     // The oldest sample, k - d, sits in the slot that will be written next.
     learn(next_slot_, error);
     --pending_;
   }
-  rls_.predict(activation.normalized, command);
-  command += params_.feedback_gain * error;
+  rls_.predict(activation.normalized, sigma_);
+  command = feedbacks_.col(next_slot_ == 0 ? ring - 1 : next_slot_ - 1) + sigma_;
 }
 
 void RecursiveLearning::feedforward(const BasisActivation& activation,

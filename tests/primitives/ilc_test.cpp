@@ -140,6 +140,34 @@ TEST(Ilc, CurrentIterationIlcReducesTheFirstTrialErrorAndConverges) {
   EXPECT_LT(last_current, 1e-10);
 }
 
+// Feedback given by the caller is what the trial applied and what the next trial learns from:
+// passing C e as the feedback reproduces feedback_gain = C bit for bit over several trials.
+TEST(Ilc, CallerFeedbackEqualsTheFeedbackGain) {
+  IlcParams inner;
+  inner.samples = 51;
+  inner.feedback_gain = 0.5;
+  inner.learning_gain = 1.5;
+  IlcParams outer = inner;
+  outer.feedback_gain = 0.0;
+  Ilc a(1, inner);
+  Ilc b(1, outer);
+  Eigen::VectorXd error(1), feedback(1), u_a = Eigen::VectorXd::Zero(1),
+                                         u_b = Eigen::VectorXd::Zero(1);
+  for (int l = 0; l < 4; ++l) {
+    for (int k = 0; k < 51; ++k) {
+      const double s = k / 50.0;
+      error[0] = -(0.5 * u_a[0] + disturbance(s));
+      a.step(s, error, u_a);
+      feedback[0] = 0.5 * error[0];
+      b.step(s, error, feedback, u_b);
+      EXPECT_EQ(u_a[0], u_b[0]) << l << " " << k;
+    }
+    a.finish_trial();
+    b.finish_trial();
+  }
+  EXPECT_EQ(a.feedforward_samples(), b.feedforward_samples());
+}
+
 // Q < 1 trades a steady-state error for robustness: the fixed point of u = Q (u - L (G u +
 // dist)) is u = -Q L dist / (1 - Q + Q L G), leaving the error e = -dist (1 - Q) / (1 - Q + Q L G).
 TEST(Ilc, QBelowOneLeavesTheAnalyticSteadyStateError) {

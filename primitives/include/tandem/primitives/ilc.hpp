@@ -44,6 +44,13 @@ class Ilc {
   void step(double progress, const Eigen::Ref<const Eigen::VectorXd>& error,
             Eigen::Ref<Eigen::VectorXd> command);
 
+  /// As step(), with the feedback part of the command given by the caller in place of C e (a PI
+  /// admittance law, P3 eq 16): writes u = @p feedback + s(progress) into @p command and records
+  /// u and e, so that the next trial learns s_l(k) = Q (u_l(k) + L e_l(k + d)) with the feedback
+  /// the trial applied (eq 10, 13). feedback_gain is not used. Does not allocate.
+  void step(double progress, const Eigen::Ref<const Eigen::VectorXd>& error,
+            const Eigen::Ref<const Eigen::VectorXd>& feedback, Eigen::Ref<Eigen::VectorXd> command);
+
   /// The learned feed-forward s(progress), linearly interpolated on the grid. Does not allocate.
   void feedforward(double progress, Eigen::Ref<Eigen::VectorXd> out) const;
 

@@ -52,6 +52,13 @@ class RecursiveLearning {
   void step(const BasisActivation& activation, const Eigen::Ref<const Eigen::VectorXd>& error,
             Eigen::Ref<Eigen::VectorXd> command);
 
+  /// As step(), with the feedback part of the command given by the caller in place of C e (a PI
+  /// admittance law, P3 eq 16): the target of the delayed sample is
+  /// Q (sigma(x(k - d)) + feedback(k - d) + L e(k)) and the command u(k) = feedback(k) +
+  /// sigma(x(k)). feedback_gain is not used. @p command may alias @p feedback. Does not allocate.
+  void step(const BasisActivation& activation, const Eigen::Ref<const Eigen::VectorXd>& error,
+            const Eigen::Ref<const Eigen::VectorXd>& feedback, Eigen::Ref<Eigen::VectorXd> command);
+
   /// sigma(x) at @p activation into @p out (size D). Does not allocate.
   void feedforward(const BasisActivation& activation, Eigen::Ref<Eigen::VectorXd> out) const;
 
@@ -77,12 +84,13 @@ class RecursiveLearning {
 
   RecursiveLearningParams params_;
   Rls rls_;
-  Eigen::MatrixXd features_;  // N x (d + 1) ring of normalized activations
-  Eigen::MatrixXd errors_;    // D x (d + 1) ring of errors
-  Eigen::VectorXd sigma_;     // scratch, D
-  Eigen::VectorXd target_;    // scratch, D
-  int next_slot_ = 0;         // ring slot of the next sample
-  int pending_ = 0;           // samples in the ring not yet learned (<= d + 1)
+  Eigen::MatrixXd features_;   // N x (d + 1) ring of normalized activations
+  Eigen::MatrixXd errors_;     // D x (d + 1) ring of errors
+  Eigen::MatrixXd feedbacks_;  // D x (d + 1) ring of the feedback applied with them
+  Eigen::VectorXd sigma_;      // scratch, D
+  Eigen::VectorXd target_;     // scratch, D
+  int next_slot_ = 0;          // ring slot of the next sample
+  int pending_ = 0;            // samples in the ring not yet learned (<= d + 1)
 };
 
 /// RRILC: RecursiveLearning with the Gaussian kernels of a discrete DMP.
