@@ -95,6 +95,13 @@ void BM_TableWipePeriodDiff(benchmark::State& state) {
 }
 BENCHMARK(BM_TableWipePeriodDiff)->Unit(benchmark::kMillisecond);
 
+// surface-follow's five cycles (21 s simulated) with RRILC, five fresh worlds built before the
+// loop.
+void BM_SurfaceFollowRrilc(benchmark::State& state) {
+  run_bullet(state, "surface-follow", "rrilc", {});
+}
+BENCHMARK(BM_SurfaceFollowRrilc)->Unit(benchmark::kMillisecond);
+
 // One tick of a lossy, delayed channel: send, then receive.
 void BM_PeerChannelTick(benchmark::State& state) {
   std::mt19937_64 rng(1);
