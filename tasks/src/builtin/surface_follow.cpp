@@ -495,9 +495,6 @@ class SurfaceFollowTask final : public BoundTask<SurfaceFollowConfig> {
           arm_specs());
       e.arms->set_robot_configuration(0, q0);
       weld_roller(*e.arms);
-      // One physics step at rest before the loop, the same in every world: Bullet makes the
-      // roller's contact pair with the surface here rather than at the cycle's first step.
-      e.arms->step();
       epochs.push_back(std::move(e));
     }
     FollowWorlds worlds(std::move(epochs));
