@@ -107,6 +107,13 @@ DiscreteDmpState DiscreteDmp::initial_state() const {
   return state;
 }
 
+void DiscreteDmp::reset(DiscreteDmpState& state) const {
+  assert(state.y.size() == start_.size() && state.z.size() == goal_.size());
+  state.y = start_;
+  state.z.setZero();
+  state.x = 1.0;
+}
+
 DiscreteDmpWorkspace DiscreteDmp::make_workspace() const {
   DiscreteDmpWorkspace ws;
   ws.activation = BasisActivation(params_.kernels);

@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "malloc_counter.hpp"
-#include "tandem/primitives/dmp_fit.hpp"
 #include "tandem/core/input_error.hpp"
+#include "tandem/primitives/dmp_fit.hpp"
 
 namespace tandem {
 namespace {
@@ -273,9 +273,27 @@ TEST(DiscreteDmp, StepDoesNotAllocate) {
       dmp.step(state, 1e-3, ws, shared, c, d);
       dmp.set_goal(g);
       dmp.set_tau(1.5);
+      dmp.reset(state);
     });
     EXPECT_EQ(mallocs, 0) << integrator_name(integrator);
   }
+}
+
+TEST(DiscreteDmp, ResetRestoresTheInitialStateExactly) {
+  DiscreteDmpParams params;
+  DiscreteDmp dmp(params, Eigen::MatrixXd::Ones(params.kernels, 3), Eigen::VectorXd::Zero(3),
+                  Eigen::VectorXd::Ones(3), 1.0);
+  DiscreteDmpState state = dmp.initial_state();
+  DiscreteDmpWorkspace ws = dmp.make_workspace();
+  for (int k = 0; k < 100; ++k) dmp.step(state, 1e-3, ws);
+  const Eigen::VectorXd start = Eigen::VectorXd::Constant(3, 0.25);
+  dmp.set_start(start);
+  dmp.reset(state);
+  const DiscreteDmpState fresh = dmp.initial_state();
+  // Copies of the same numbers: equal bit for bit.
+  EXPECT_EQ(state.y, fresh.y);
+  EXPECT_EQ(state.z, fresh.z);
+  EXPECT_EQ(state.x, fresh.x);
 }
 
 TEST(DiscreteDmp, ValidateNamesFieldAndValue) {

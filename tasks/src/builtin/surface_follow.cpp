@@ -293,7 +293,7 @@ class FollowController final : public ArmController {
       rrilc_.finish_trial();
       rrilc_.start_cycle();
     }
-    state_ = dmp_.initial_state();
+    dmp_.reset(state_);
     sum_m_ = 0.0;
   }
 

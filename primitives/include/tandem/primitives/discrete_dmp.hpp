@@ -88,6 +88,9 @@ class DiscreteDmp {
 
   /// State at start() with z = 0 and x = 1.
   DiscreteDmpState initial_state() const;
+  /// Writes the initial state into `state`, made by initial_state() (y and z of D DOFs): no
+  /// allocation, for restarting a movement inside a control loop.
+  void reset(DiscreteDmpState& state) const;
   DiscreteDmpWorkspace make_workspace() const;
 
   /// f(x) per DOF from activations at x. No allocation.
