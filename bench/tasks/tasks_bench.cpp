@@ -102,6 +102,10 @@ void BM_SurfaceFollowRrilc(benchmark::State& state) {
 }
 BENCHMARK(BM_SurfaceFollowRrilc)->Unit(benchmark::kMillisecond);
 
+// pot-stir's eight cycles (16 s simulated) with RRRC, one world.
+void BM_PotStirRrrc(benchmark::State& state) { run_bullet(state, "pot-stir", "rrrc", {}); }
+BENCHMARK(BM_PotStirRrrc)->Unit(benchmark::kMillisecond);
+
 // One tick of a lossy, delayed channel: send, then receive.
 void BM_PeerChannelTick(benchmark::State& state) {
   std::mt19937_64 rng(1);
