@@ -50,6 +50,7 @@
 #include "tandem/primitives/recursive_learning.hpp"
 #include "tandem/robots/ik.hpp"
 #include "tandem/robots/robot_data.hpp"
+#include "tandem/tasks/armar3_start.hpp"
 #include "tandem/tasks/assets.hpp"
 #include "tandem/tasks/bullet_arms.hpp"
 #include "tandem/tasks/epoch_worlds.hpp"
@@ -843,13 +844,7 @@ class BoxCarryHooks final : public EpisodeHooks {
 
 // ARMAR-III's start configuration: elbows bent, arms slightly out (as tests/tasks/bullet_arms).
 Eigen::VectorXd start_configuration(const RobotModel& model) {
-  Eigen::VectorXd q0 = model.neutral_configuration();
-  q0[model.dof_index("right_elbow").value] = -0.6;
-  q0[model.dof_index("left_elbow").value] = -0.6;
-  q0[model.dof_index("right_shoulder2").value] = 0.3;
-  q0[model.dof_index("left_shoulder2").value] = 0.3;
-  q0[model.dof_index("hip_pitch").value] = 0.1;
-  return q0;
+  return armar3_start_configuration(model);
 }
 
 // A length for messages, to the millimetre.

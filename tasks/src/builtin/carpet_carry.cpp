@@ -50,6 +50,7 @@
 #include "tandem/primitives/discrete_dmp.hpp"
 #include "tandem/primitives/dmp_fit.hpp"
 #include "tandem/primitives/ilc.hpp"
+#include "tandem/tasks/armar3_start.hpp"
 #include "tandem/tasks/assets.hpp"
 #include "tandem/tasks/bullet_arms.hpp"
 #include "tandem/tasks/epoch_worlds.hpp"
@@ -1195,16 +1196,7 @@ class CarpetCarryHooks final : public EpisodeHooks {
 
 // ARMAR-III's start configuration: elbows bent, arms slightly out (as box-carry).
 Eigen::VectorXd start_configuration(const RobotModel& model, const PlanarPose& platform_W) {
-  Eigen::VectorXd q0 = model.neutral_configuration();
-  q0[model.dof_index("right_elbow").value] = -0.6;
-  q0[model.dof_index("left_elbow").value] = -0.6;
-  q0[model.dof_index("right_shoulder2").value] = 0.3;
-  q0[model.dof_index("left_shoulder2").value] = 0.3;
-  q0[model.dof_index("hip_pitch").value] = 0.1;
-  q0[model.dof_index("platform_x").value] = platform_W.x_m;
-  q0[model.dof_index("platform_y").value] = platform_W.y_m;
-  q0[model.dof_index("platform_yaw").value] = platform_W.yaw_rad;
-  return q0;
+  return armar3_start_configuration(model, platform_W.x_m, platform_W.y_m, platform_W.yaw_rad);
 }
 
 const char* const kRobotNames[2] = {"armar_a", "armar_b"};

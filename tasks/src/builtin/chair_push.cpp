@@ -58,6 +58,7 @@
 #include "tandem/robots/ik.hpp"
 #include "tandem/robots/kinematics.hpp"
 #include "tandem/robots/reachability_map.hpp"
+#include "tandem/tasks/armar3_start.hpp"
 #include "tandem/tasks/assets.hpp"
 #include "tandem/tasks/bullet_arms.hpp"
 #include "tandem/tasks/param_binding.hpp"
@@ -1335,16 +1336,7 @@ class ChairPushHooks final : public EpisodeHooks {
 
 // ARMAR-III's start configuration: elbows bent, hands in front (as box-carry).
 Eigen::VectorXd start_configuration(const RobotModel& model, const Planar& platform) {
-  Eigen::VectorXd q0 = model.neutral_configuration();
-  q0[model.dof_index("right_elbow").value] = -0.6;
-  q0[model.dof_index("left_elbow").value] = -0.6;
-  q0[model.dof_index("right_shoulder2").value] = 0.3;
-  q0[model.dof_index("left_shoulder2").value] = 0.3;
-  q0[model.dof_index("hip_pitch").value] = 0.1;
-  q0[model.dof_index("platform_x").value] = platform.x;
-  q0[model.dof_index("platform_y").value] = platform.y;
-  q0[model.dof_index("platform_yaw").value] = platform.yaw;
-  return q0;
+  return armar3_start_configuration(model, platform.x, platform.y, platform.yaw);
 }
 
 // A min-jerk demonstration through planar waypoints, sampled every dt_s, yaw unwrapped.
@@ -1406,22 +1398,24 @@ std::vector<Planar> plan_route(const Planar& start, const Planar& goal, Blocked&
   return route;
 }
 
-class ChairPushTask final : public Task {
- public:
-  ChairPushTask() : binding_(make_binding()) {
-    description_.name = "chair-push";
-    description_.description =
-        "ARMAR-III pushes an office chair under a table: the report's statechart, a grasp and "
-        "base pose from reachability maps, the 12-dof weighted IK and the chair controller "
-        "(report 2.2)";
-    for (const auto& [name, value] : kControllers) description_.controllers.push_back(name);
-    description_.params = binding_.specs();
-  }
-  const TaskDescription& describe() const override { return description_; }
+std::vector<std::string> controller_names() {
+  std::vector<std::string> names;
+  for (const auto& [name, value] : kControllers) names.push_back(name);
+  return names;
+}
 
-  TaskResult run(const ParamSet& params, std::string_view controller,
-                 TaskContext& context) const override {
-    const ChairPushConfig c = binding_.read(params);
+class ChairPushTask final : public BoundTask<ChairPushConfig> {
+ public:
+  ChairPushTask()
+      : BoundTask("chair-push",
+                  "ARMAR-III pushes an office chair under a table: the report's statechart, a "
+                  "grasp and base pose from reachability maps, the 12-dof weighted IK and the "
+                  "chair controller (report 2.2)",
+                  controller_names(), make_binding()) {}
+
+ protected:
+  TaskResult run_config(const ChairPushConfig& c, std::string_view controller,
+                        TaskContext& context) const override {
     const ChairController kind = choice_value(kControllers, controller);
     EpisodeClock clock = c.world.clock();
     const double dt_s = clock.control_dt_s();
@@ -1803,9 +1797,15 @@ class ChairPushTask final : public Task {
   static void check_scene(const ChairPushConfig& c, const Planar& table, const Planar& chair,
                           const Planar& robot, const std::vector<Obstacle>& obstacles) {
     const auto refuse = [](const std::string& what) { throw InputError(what); };
+    // A position in a message, to the millimetre.
+    const auto mm = [](double v) { return format_double(std::round(v * 1e3) / 1e3); };
     if (table_distance(chair.p(), table) < kChairFootprintM + 0.05) {
-      refuse("chair.x_m, chair.y_m: the chair's start (" + format_double(chair.x) + ", " +
-             format_double(chair.y) + ") m overlaps the table (table.x_m, table.y_m)");
+      refuse((c.path == PathKind::kStraight ? std::string("path.straight_length_m ") +
+                                                  format_double(c.straight_length_m) + ": "
+                                            : std::string("chair.x_m, chair.y_m: ")) +
+             "the chair's start (" + mm(chair.x) + ", " + mm(chair.y) +
+             ") m overlaps the table (table.x_m, table.y_m); it must stand " +
+             format_double(kChairFootprintM + 0.05) + " m clear of the table's top");
     }
     if (table_distance(robot.p(), table) < kPlatformRadiusM + 0.05) {
       refuse("robot.x_m, robot.y_m: the robot's start overlaps the table");
@@ -1819,7 +1819,7 @@ class ChairPushTask final : public Task {
           obstacle_distance(robot.p(), o) < kRobotEnvelopeM ||
           table_distance(o.centre, table) < 0.5 * kObstacleSizeM) {
         refuse("obstacle.layout " + choice_name(kLayouts, c.layout) + ": an obstacle at (" +
-               format_double(o.centre.x()) + ", " + format_double(o.centre.y()) +
+               mm(o.centre.x()) + ", " + mm(o.centre.y()) +
                ") m overlaps the chair, the robot or the table");
       }
     }
@@ -1886,9 +1886,6 @@ class ChairPushTask final : public Task {
     spec.bodies.push_back(chair_spec);
     return spec;
   }
-
-  ParamBinding<ChairPushConfig> binding_;
-  TaskDescription description_;
 };
 
 }  // namespace
