@@ -70,9 +70,11 @@ TEST(Runner, MetricsJsonHasTheDesignLayoutWithResolvedParams) {
       nlohmann::ordered_json::parse(metrics_json(task.describe(), "plain", 42, params, outcome));
   std::vector<std::string> keys;
   for (const auto& item : json.items()) keys.push_back(item.key());
-  EXPECT_EQ(keys,
-            (std::vector<std::string>{"task", "controller", "seed", "status", "plant", "params",
-                                      "metrics", "labels", "cycles", "timing", "build"}));
+  // The design's layout, with `states` (a task's state machine, issue 11) after `labels`.
+  EXPECT_EQ(keys, (std::vector<std::string>{"task", "controller", "seed", "status", "plant",
+                                            "params", "metrics", "labels", "states", "cycles",
+                                            "timing", "build"}));
+  EXPECT_TRUE(json["states"].is_array());
   EXPECT_EQ(json["task"], "walk");
   EXPECT_EQ(json["seed"], 42);
   EXPECT_EQ(json["status"], "ok");

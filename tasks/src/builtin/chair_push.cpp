@@ -1,41 +1,48 @@
 // `chair-push`: ARMAR-III pushes an office chair under a table (report 2.2, Fig 2.3-2.7).
 //
 // The scene: a table (top and four legs), optional obstacles (boxes), an office chair of about
-// 12 kg (one rigid body of convex parts: star, column, seat, back and five caster spheres whose
-// low friction `chair.caster_friction` lets it slide like casters roll) and ARMAR-III on its
-// holonomic platform. The task is the report's statechart, one small class per state, each with
-// its entry, its exit and its failure conditions:
+// 12 kg (one rigid body of Bullet primitives: star, column, seat and back as boxes, five caster
+// spheres whose low friction `chair.caster_friction` lets it slide as casters roll) and
+// ARMAR-III on its holonomic platform. The task is the report's statechart, one small class per
+// state, each with its entry, its exit and its failure conditions:
 //
 //   LocalizeChair           chair, table and obstacle poses from the scene with a vision error
 //                           (`vision.noise_m`, `vision.noise_deg`, one draw of the kVision stream);
 //   ComputeTargetRobotPose  the reachability maps of the arms (right_torso_arm, left_torso_arm)
 //                           rank collision-free base poses behind the chair for a left-, right-
-//                           or two-hand grasp of the chair's back; each candidate is checked by
-//                           IK for the hand's full pose (position and orientation); the grasp
-//                           with the best manipulability wins, two hands before one;
-//   ApproachChair           the platform follows a discrete DMP to that pose, arms held still;
-//   GraspChair              the grasping hands move to the back's top (Cartesian impedance) and
-//                           close (a weld at the contact pose) once within `grasp.tolerance_m`;
-//   PushChair               the chair's path to its place under the table (DMP x, y, yaw); one
-//                           hand: the 12-dof chain platform (3) + hip pitch/yaw (2) + arm (7) by
-//                           the weighted damped pseudo-inverse W = diag(100 I3, 10 I2, I7), closed
-//                           on the hand (gain `chair.k_k`) and, with `chair-control`, on the
-//                           chair's measured pose (gain `chair.k_c`, report Fig 2.6, null-space
-//                           velocity 0); two hands: the platform only, arms held still;
+//                           or two-hand grasp of the chair's back, each hand on its own side of
+//                           the robot; each candidate is checked by IK for the hands' full poses
+//                           (position and orientation); two hands win whenever feasible, else the
+//                           one-hand grasp of the better manipulability;
+//   ApproachChair           the platform follows a discrete DMP of a collision-free route to that
+//                           pose, arms held still;
+//   GraspChair              the grasping hands move over the back's top and down onto it
+//                           (Cartesian impedance) and close (a weld at the contact pose) once
+//                           within `grasp.tolerance_m` or on touch;
+//   PushChair               the chair's path to its place under the table (a DMP of x, y, yaw);
+//                           one hand: the 12-dof chain platform (3) + hip pitch/yaw (2) + arm (7)
+//                           by the weighted damped pseudo-inverse W = diag(100 I3, 10 I2, I7),
+//                           closed on the hand (gain `chair.k_k`) and, with `chair-control`, on
+//                           the chair's measured pose (gains `chair.k_c`, `chair.k_c_yaw`,
+//                           report Fig 2.6, null-space velocity 0); two hands: the platform only,
+//                           the arms holding their hands still relative to the torso;
 //   Release, Done, Failed.
 //
-// Each arm has its own controller; the arm that grasps (the right one for two hands) drives the
-// platform and hip through the robot's joint servo. The plan the statechart keeps (which state,
-// which hands, where) is what both read. The chair's pose as vision measures it during the push
-// (`vision.rate_hz`, white noise of the same size) is the one chair sensor; the wrist sensors are
-// in the trace.
+// LocalizeChair and ComputeTargetRobotPose run before the loop, at t = 0 (the robot stands still
+// while it plans; the loop allocates nothing). Each arm has its own controller; the arm that
+// grasps (the right one for two hands) drives the platform and hip through the robot's joint
+// servo. The plan the statechart keeps (which state, which hands, where) is what both read. The
+// chair's pose as vision measures it during the push (`vision.rate_hz`, white noise of
+// `vision.track_noise_m`, `vision.track_noise_deg`) is the one chair sensor; the wrist sensors
+// are in the trace.
 //
 // Metrics: `lateral_rms_m` (chair against the desired path, across it, over the push),
 // `final_position_error_m`, `final_yaw_error_deg` (against the true target), `time_<state>_s`,
 // `min_obstacle_clearance_m` (FCL distances of the chair's parts and the platform to obstacles,
 // table legs and, for the platform, the table top), `platform_motion`, `torso_motion`,
 // `arm_motion` (sum of |dq| over the push of the measured joints, in q's units, m and rad as W
-// weighs them) and `platform_share`; label `grasp` (`left`, `right`, `both`); `states`.
+// weighs them), `platform_share`, the chosen base pose in the chair's frame; label `grasp`
+// (`left`, `right`, `both`, `none`); `states`.
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
@@ -624,7 +631,6 @@ class ChairArmController final : public ArmController {
   // The robot's full start configuration (what the servo holds at the start).
   void set_start(const Eigen::VectorXd& q0) {
     q_d_ = q0;
-    q_hold_servo_ = q0;
   }
 
   void step(const ArmObservation& o, const PeerMessage* /*peer*/, ArmCommand& command) override {
@@ -830,7 +836,6 @@ class ChairArmController final : public ArmController {
       hold_relative(o, command);
       return;
     }
-    static_cast<void>(grasps);
     // One hand: the desired hand pose from the commanded chair pose; the 12-dof chain follows it
     // by the weighted damped pseudo-inverse, closed on the hand through K_k.
     const Eigen::Isometry3d X_WHd = chair_cmd_.iso() * X_CH_;
@@ -899,7 +904,6 @@ class ChairArmController final : public ArmController {
   std::array<int, 5> servo_dof_{};
   Eigen::Isometry3d X_WB_;
   Eigen::VectorXd q_d_;
-  Eigen::VectorXd q_hold_servo_;
   Eigen::VectorXd q_arm_hold_;
   std::optional<DiscreteDmp> approach_;
   std::optional<DiscreteDmp> path_;
@@ -1024,7 +1028,6 @@ class ChairPushHooks final : public EpisodeHooks {
       : trace_(trace),
         c_(c),
         plan_(plan),
-        arms_world_(arms_world),
         world_(arms_world.scene().world()),
         arms_(arms),
         grasps_(grasps),
@@ -1283,7 +1286,6 @@ class ChairPushHooks final : public EpisodeHooks {
   TraceRecorder& trace_;
   const ChairPushConfig& c_;
   ChairPlan& plan_;
-  BulletArmsWorld& arms_world_;
   World& world_;
   std::array<ChairArmController*, 2> arms_;
   std::array<GraspHandle, 2>& grasps_;
