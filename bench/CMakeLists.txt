@@ -15,6 +15,7 @@ endif()
 
 if(TARGET tandem_engine)
   tandem_add_bench(bench_engine SOURCES engine/world_bench.cpp engine/fcl_bench.cpp LIBS tandem::robots tandem::engine)
+  target_include_directories(bench_engine PRIVATE ${PROJECT_SOURCE_DIR}/bench)
   target_compile_definitions(bench_engine PRIVATE TANDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
@@ -26,3 +27,5 @@ endif()
 if(TARGET tandem_tasks)
   tandem_add_bench(bench_tasks SOURCES tasks/tasks_bench.cpp LIBS tandem::tasks)
 endif()
+
+add_subdirectory(drivers)
