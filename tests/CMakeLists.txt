@@ -141,3 +141,11 @@ if(TARGET tandem)
                    moving-contact fb,fb+ff --seeds 2 --set duration_s=6 --set goal.force_rms_n=4)
   set_tests_properties(report.compare_moving_contact PROPERTIES LABELS report TIMEOUT 180)
 endif()
+
+# bench: the performance gate (scripts/perf-gate.sh) on one driver under valgrind.
+if(TANDEM_BUILD_BENCH)
+  add_test(NAME bench.perf_gate
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/bench/perf_gate_test.sh ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_BINARY_DIR} ${CMAKE_BINARY_DIR}/test-output/perf_gate)
+  set_tests_properties(bench.perf_gate PROPERTIES LABELS perf TIMEOUT 300)
+endif()
