@@ -3,13 +3,15 @@
 # scripts/debian-packages.txt, builds Release into build/, then runs one job:
 #   scripts/setup.sh run    the main job, the task benchmark (scripts/benchmark.sh)
 #   scripts/setup.sh test   every test through ctest
+#   scripts/setup.sh ci     every test through ctest, then the performance gate
+#                           (scripts/perf-gate.sh); what .ci/run runs
 #   scripts/setup.sh build  set-up and build only
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 job=${1:-run}
-case "$job" in run | test | build) ;; *)
-  echo "usage: scripts/setup.sh run|test|build" >&2
+case "$job" in run | test | ci | build) ;; *)
+  echo "usage: scripts/setup.sh run|test|ci|build" >&2
   exit 2
   ;;
 esac
@@ -38,5 +40,9 @@ cmake --build --preset release -j "$jobs"
 case "$job" in
   run) bash scripts/benchmark.sh ;;
   test) ctest --preset release -j "$jobs" ;;
+  ci)
+    ctest --preset release -j "$jobs"
+    bash scripts/perf-gate.sh
+    ;;
   build) ;;
 esac
