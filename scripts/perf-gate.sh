@@ -72,7 +72,7 @@ done
 if [ -n "$only" ]; then
   for name in ${only//,/ }; do
     printf '%s\n' "${drivers[@]}" | grep -q "^$name|" ||
-      { say "unknown driver '$name' (known: $(printf '%s\n' "${drivers[@]}" | cut -d'|' -f1 | tr '\n' ' '))" >&2; exit 2; }
+      { say "unknown driver '$name' (known: $(printf '%s\n' "${drivers[@]}" | cut -d'|' -f1 | paste -sd' '))" >&2; exit 2; }
   done
 fi
 
