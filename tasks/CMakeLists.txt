@@ -1,6 +1,8 @@
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(tomlplusplus 3 REQUIRED)
+# Boost.Math's Student t quantile (header-only) for the 95 % intervals of bench and compare.
+find_package(Boost 1.74 REQUIRED)
 
 # The built-in tasks, in `tandem list` order: a name here is src/builtin/<name>.cpp defining
 # make_<name>_task(), and the one line that registers it (the generated tandem_builtin_tasks.inc
@@ -27,6 +29,8 @@ add_library(tandem_tasks STATIC
   src/task_registry.cpp
   src/builtin_tasks.cpp
   src/runner.cpp
+  src/stats.cpp
+  src/claims.cpp
   src/peer_channel.cpp
   src/random_streams.cpp
   src/episode.cpp
@@ -39,7 +43,8 @@ add_library(tandem::tasks ALIAS tandem_tasks)
 target_include_directories(tandem_tasks PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tandem_tasks
   PUBLIC tandem::primitives tandem::engine Eigen3::Eigen nlohmann_json::nlohmann_json
-         tomlplusplus::tomlplusplus)
+         tomlplusplus::tomlplusplus
+  PRIVATE Boost::headers)
 if(TARGET tandem_robots)
   target_link_libraries(tandem_tasks PUBLIC tandem::robots)
 endif()
@@ -102,6 +107,7 @@ set_source_files_properties(cli/report_bundle.cpp PROPERTIES
 # The command line: build/tandem.
 add_executable(tandem
   cli/main.cpp
+  cli/cmd_bench.cpp
   cli/cmd_dmp.cpp
   cli/cmd_freq.cpp
   cli/cmd_mesh.cpp
@@ -116,3 +122,5 @@ target_compile_definitions(tandem PRIVATE TANDEM_VERSION="${PROJECT_VERSION}")
 tandem_target_defaults(tandem)
 set_target_properties(tandem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 install(TARGETS tandem RUNTIME DESTINATION bin)
+# The claims `tandem bench` checks, found in the data folder like robots and meshes.
+install(DIRECTORY claims/ DESTINATION share/tandem/tasks/claims)

@@ -22,6 +22,9 @@ void add_mesh_commands(CLI::App& app, int& exit_code);
 /// model inspect (cmd_model.cpp).
 void add_model_commands(CLI::App& app, int& exit_code);
 
+/// bench (cmd_bench.cpp).
+void add_bench_commands(CLI::App& app, int& exit_code);
+
 /// list, run, compare (cmd_run.cpp).
 void add_run_commands(CLI::App& app, int& exit_code);
 /// report (cmd_report.cpp).

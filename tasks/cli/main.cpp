@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", TANDEM_VERSION);
   int exit_code = 0;
   tandem::cli::add_run_commands(app, exit_code);
+  tandem::cli::add_bench_commands(app, exit_code);
   tandem::cli::add_report_commands(app, exit_code);
   tandem::cli::add_dmp_commands(app, exit_code);
   tandem::cli::add_freq_commands(app, exit_code);

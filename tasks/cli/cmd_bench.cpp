@@ -1,0 +1,539 @@
+// `tandem bench`: every task (or the named ones) with every controller on its default scenario
+// over K seeds, in N worker processes, each run a `tandem run` of this binary in its own folder;
+// the claims of tasks/claims/<task>.toml checked on the seeds' means; DIR/bench.json and
+// DIR/bench.md.
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "commands.hpp"
+#include "tandem/core/input_error.hpp"
+#include "tandem/engine/atomic_file.hpp"
+#include "tandem/tasks/assets.hpp"
+#include "tandem/tasks/claims.hpp"
+#include "tandem/tasks/runner.hpp"
+#include "tandem/tasks/scenario.hpp"
+#include "tandem/tasks/stats.hpp"
+#include "tandem/tasks/task_registry.hpp"
+
+namespace tandem::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+
+struct BenchOptions {
+  std::vector<std::string> tasks;
+  std::string seeds = "3";
+  std::string jobs;
+  bool quick = false;
+  std::vector<std::string> sets;
+  std::string out = "out/bench";
+  std::string baseline;
+  bool quiet = false;
+};
+
+std::uint64_t parse_count(const std::string& flag, const std::string& text, std::uint64_t min,
+                          std::uint64_t max) {
+  std::uint64_t value = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  const bool digits_only = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) {
+    return c >= '0' && c <= '9';
+  });
+  if (!digits_only || ec != std::errc() || ptr != end || value < min || value > max) {
+    throw InputError(flag + ": expected an integer in [" + std::to_string(min) + ", " +
+                     std::to_string(max) + "], got '" + text + "'");
+  }
+  return value;
+}
+
+// One task of the bench: what runs and what is claimed.
+struct TaskPlan {
+  const TaskDescription* task = nullptr;
+  ClaimsFile claims;
+  std::vector<std::string> set_args;  // `--set name=value` for every worker of the task
+  int seeds = 3;
+};
+
+// One run: a worker process's job and, once it finished, its metrics.json.
+struct RunJob {
+  std::size_t task_index = 0;
+  std::string controller;
+  std::uint64_t seed = 1;
+  fs::path dir;
+  int exit_code = -1;
+  Json metrics_json;
+};
+
+std::string text_of(const ParamOverride& o) {
+  if (o.from_text) return std::get<std::string>(o.value);
+  return param_value_text(o.value);
+}
+
+std::string slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Starts `tandem run` for `job` with stdout and stderr in job.dir/run.log; returns its pid.
+pid_t spawn(const fs::path& self, const TaskPlan& plan, const RunJob& job) {
+  std::vector<std::string> args{
+      self.string(),    "run",    plan.task->name,          "--controller",
+      job.controller,   "--seed", std::to_string(job.seed), "--out",
+      job.dir.string(), "--quiet"};
+  for (const auto& set : plan.set_args) {
+    args.push_back("--set");
+    args.push_back(set);
+  }
+  fs::create_directories(job.dir);
+  const std::string log = (job.dir / "run.log").string();
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      dup2(fd, STDOUT_FILENO);
+      dup2(fd, STDERR_FILENO);
+      close(fd);
+    }
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+// Runs every job in at most `jobs` processes at a time; a progress line on a terminal.
+void run_pool(const fs::path& self, const std::vector<TaskPlan>& plans, std::vector<RunJob>& runs,
+              unsigned jobs, bool quiet) {
+  const bool terminal = !quiet && isatty(STDERR_FILENO) == 1;
+  std::map<pid_t, std::size_t> running;
+  std::size_t next = 0;
+  std::size_t done = 0;
+  const auto start = std::chrono::steady_clock::now();
+  while (done < runs.size()) {
+    while (next < runs.size() && running.size() < jobs) {
+      const RunJob& job = runs[next];
+      running[spawn(self, plans[job.task_index], job)] = next;
+      ++next;
+    }
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, 0);
+    if (pid < 0) throw std::runtime_error("waitpid failed");
+    const auto it = running.find(pid);
+    if (it == running.end()) continue;
+    RunJob& job = runs[it->second];
+    running.erase(it);
+    job.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    ++done;
+    if (terminal) {
+      const double elapsed =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::fprintf(stderr, "\r\033[K[%zu/%zu] %.0f s  %s %s seed %llu", done, runs.size(), elapsed,
+                   plans[job.task_index].task->name.c_str(), job.controller.c_str(),
+                   static_cast<unsigned long long>(job.seed));
+      std::fflush(stderr);
+    }
+  }
+  if (terminal) std::fputs("\r\033[K", stderr);
+}
+
+std::string num(double value) {
+  if (!std::isfinite(value)) return "-";
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.4g", value);
+  return buffer;
+}
+
+Json num_json(double value) {
+  if (!std::isfinite(value)) return nullptr;
+  return value;
+}
+
+Json stats_json(const SampleStats& s) {
+  return Json{{"mean", num_json(s.mean)},
+              {"stddev", num_json(s.stddev)},
+              {"ci95", Json::array({num_json(s.ci.low), num_json(s.ci.high)})},
+              {"count", s.count}};
+}
+
+double json_number(const Json& j) { return j.is_number() ? j.get<double>() : std::nan(""); }
+
+// Per task: metric samples per controller in the order the metrics came.
+struct TaskResults {
+  std::vector<std::string> metric_names;
+  MetricSamples samples;
+  std::map<std::string, std::vector<double>> rtf;            // per controller
+  std::map<std::string, std::vector<double>> physics_share;  // per controller
+  std::map<std::string, std::pair<int, int>> ok;             // ok runs, runs
+};
+
+TaskResults collect(const TaskPlan& plan, std::size_t index, const std::vector<RunJob>& runs) {
+  TaskResults r;
+  for (const auto& job : runs) {
+    if (job.task_index != index) continue;
+    for (const auto& [name, value] : job.metrics_json["metrics"].items()) {
+      (void)value;
+      if (std::find(r.metric_names.begin(), r.metric_names.end(), name) == r.metric_names.end()) {
+        r.metric_names.push_back(name);
+      }
+    }
+  }
+  for (const auto& controller : plan.task->controllers) {
+    for (const auto& metric : r.metric_names) {
+      std::vector<double> values;
+      for (const auto& job : runs) {
+        if (job.task_index != index || job.controller != controller) continue;
+        const Json& m = job.metrics_json["metrics"];
+        if (m.contains(metric) && m[metric].is_number()) values.push_back(m[metric].get<double>());
+      }
+      r.samples.push_back({MetricRef{controller, metric}, values});
+    }
+    auto& ok = r.ok[controller];
+    for (const auto& job : runs) {
+      if (job.task_index != index || job.controller != controller) continue;
+      const Json& timing = job.metrics_json["timing"];
+      r.rtf[controller].push_back(json_number(timing["real_time_factor"]));
+      r.physics_share[controller].push_back(json_number(timing["physics_share"]));
+      ++ok.second;
+      if (job.metrics_json["status"] == "ok") ++ok.first;
+    }
+  }
+  return r;
+}
+
+const std::vector<double>* find_samples(const MetricSamples& samples, const std::string& controller,
+                                        const std::string& metric) {
+  for (const auto& [ref, values] : samples) {
+    if (ref.controller == controller && ref.metric == metric) return &values;
+  }
+  return nullptr;
+}
+
+// The baseline's summary entry of task/controller/metric, or nullptr.
+const Json* baseline_entry(const Json& baseline, const std::string& task,
+                           const std::string& controller, const std::string& metric) {
+  if (!baseline.is_object() || !baseline.contains("tasks")) return nullptr;
+  for (const auto& t : baseline["tasks"]) {
+    if (t.value("task", "") != task) continue;
+    const Json& summary = t["summary"];
+    if (summary.contains(controller) && summary[controller].contains(metric)) {
+      return &summary[controller][metric];
+    }
+  }
+  return nullptr;
+}
+
+// "+0.012" and whether the new mean lies outside the baseline's interval (or, with no interval,
+// differs from its mean).
+std::pair<std::string, bool> change_cell(const Json* old, const SampleStats& now) {
+  if (old == nullptr || !(*old)["mean"].is_number()) return {"new", false};
+  const double old_mean = (*old)["mean"].get<double>();
+  const double change = now.mean - old_mean;
+  const Json& ci = (*old)["ci95"];
+  bool outside = change != 0.0;
+  if (ci.is_array() && ci[0].is_number() && ci[1].is_number()) {
+    outside = now.mean < ci[0].get<double>() || now.mean > ci[1].get<double>();
+  }
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%+.3g", change);
+  return {std::string(buffer) + (outside ? " **!**" : ""), outside};
+}
+
+std::string stats_cell(const SampleStats& s) {
+  if (s.count == 0) return "-";
+  if (s.count < 2) return num(s.mean);
+  return num(s.mean) + " [" + num(s.ci.low) + ", " + num(s.ci.high) + "]";
+}
+
+std::string md_row(const std::vector<std::string>& cells) {
+  std::string row = "|";
+  for (const auto& c : cells) row += " " + c + " |";
+  return row + "\n";
+}
+
+}  // namespace
+
+void add_bench_commands(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<BenchOptions>();
+  auto* bench = app.add_subcommand(
+      "bench",
+      "Every task (or the named ones) with every controller over K seeds; checks the claims of "
+      "tasks/claims/<task>.toml; writes bench.json and bench.md");
+  bench->add_option("tasks", o->tasks, "Tasks (default: every registered task)");
+  bench->add_option("--seeds", o->seeds, "Seeds 1..K per controller, K in [1, 1000] (default 3)");
+  bench->add_option("--jobs", o->jobs, "Worker processes (default: every core)");
+  bench->add_flag("--quick", o->quick,
+                  "The claims files' [quick] overrides: fewer seeds and epochs");
+  bench->add_option("--set", o->sets, "Override a parameter of the named tasks: dotted.name=value")
+      ->take_all();
+  bench->add_option("--out", o->out, "Output folder (default out/bench)");
+  bench->add_option("--baseline", o->baseline,
+                    "An earlier bench.json: adds a change column, marks changes outside the "
+                    "baseline's 95 % interval");
+  bench->add_flag("--quiet", o->quiet, "No progress line and no tables on stdout");
+  bench->callback([o, bench, &exit_code]() {
+    const bool seeds_given = bench->count("--seeds") > 0;
+    const auto seed_count = static_cast<int>(parse_count("--seeds", o->seeds, 1, 1000));
+    const unsigned cores = std::max(1U, std::thread::hardware_concurrency());
+    const auto jobs =
+        o->jobs.empty() ? cores : static_cast<unsigned>(parse_count("--jobs", o->jobs, 1, 1024));
+    if (!o->sets.empty() && o->tasks.empty()) {
+      throw InputError(
+          "--set applies to the named tasks: name the tasks it is for (tandem bench "
+          "TASK... --set name=value)");
+    }
+    Json baseline;
+    if (!o->baseline.empty()) {
+      std::error_code ec;
+      if (!fs::is_regular_file(o->baseline, ec)) {
+        throw InputError("--baseline " + o->baseline + ": no such file (expected a bench.json)");
+      }
+      try {
+        baseline = Json::parse(slurp(o->baseline));
+      } catch (const Json::exception& e) {
+        throw InputError("--baseline " + o->baseline + ": not JSON: " + e.what());
+      }
+      if (!baseline.is_object() || !baseline.contains("tasks") || !baseline["tasks"].is_array()) {
+        throw InputError("--baseline " + o->baseline +
+                         ": not a bench.json (expected an object with a 'tasks' array)");
+      }
+    }
+    const TaskRegistry registry = make_builtin_registry();
+    std::vector<const Task*> tasks;
+    if (o->tasks.empty()) {
+      tasks = registry.tasks();
+    } else {
+      for (const auto& name : o->tasks) {
+        const Task* task = &registry.get(name);
+        if (std::find(tasks.begin(), tasks.end(), task) != tasks.end()) {
+          throw InputError("task '" + name + "' is named twice");
+        }
+        tasks.push_back(task);
+      }
+    }
+    std::vector<ParamOverride> set_overrides;
+    for (const auto& set : o->sets) set_overrides.push_back(parse_set_argument(set));
+    const fs::path claims_dir = data_dir() / "tasks" / "claims";
+    std::vector<TaskPlan> plans;
+    for (const Task* task : tasks) {
+      TaskPlan plan;
+      plan.task = &task->describe();
+      plan.claims = load_claims(claims_dir / (plan.task->name + ".toml"), *plan.task);
+      std::vector<ParamOverride> overrides;
+      if (o->quick) overrides = plan.claims.quick_overrides;
+      overrides.insert(overrides.end(), set_overrides.begin(), set_overrides.end());
+      resolve_params(*plan.task, overrides);  // an unknown or bad --set names it: exit 2
+      for (const auto& ov : overrides) plan.set_args.push_back(ov.name + "=" + text_of(ov));
+      plan.seeds = seed_count;
+      if (o->quick && !seeds_given && plan.claims.quick_seeds > 0) {
+        plan.seeds = plan.claims.quick_seeds;
+      }
+      plans.push_back(std::move(plan));
+    }
+
+    const fs::path out(o->out);
+    std::vector<RunJob> runs;
+    for (std::size_t t = 0; t < plans.size(); ++t) {
+      for (const auto& controller : plans[t].task->controllers) {
+        for (int s = 1; s <= plans[t].seeds; ++s) {
+          RunJob job;
+          job.task_index = t;
+          job.controller = controller;
+          job.seed = static_cast<std::uint64_t>(s);
+          job.dir = out / "runs" / plans[t].task->name / controller / ("seed-" + std::to_string(s));
+          runs.push_back(std::move(job));
+        }
+      }
+    }
+    const auto start = std::chrono::steady_clock::now();
+    run_pool(fs::read_symlink("/proc/self/exe"), plans, runs, jobs, o->quiet);
+    const double wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    for (auto& job : runs) {
+      const std::string where = plans[job.task_index].task->name + " " + job.controller + " seed " +
+                                std::to_string(job.seed);
+      if (job.exit_code != 0 && job.exit_code != 3) {
+        const std::string log = slurp(job.dir / "run.log");
+        const std::string message =
+            where + ": tandem run exited " + std::to_string(job.exit_code) + ": " + log;
+        if (job.exit_code == 2) throw InputError(message);
+        throw std::runtime_error(message);
+      }
+      job.metrics_json = Json::parse(slurp(job.dir / "metrics.json"));
+    }
+
+    // Reports.
+    Json root = Json::object();
+    root["quick"] = o->quick;
+    root["jobs"] = jobs;
+    const BuildInfo& info = build_info();
+    root["build"] = Json{{"version", info.version},
+                         {"git", info.git},
+                         {"compiler", info.compiler},
+                         {"bullet", info.bullet}};
+    root["wall_time_s"] = wall_s;
+    Json task_list = Json::array();
+    std::string md = "# tandem bench\n\n";
+    md += std::string(o->quick ? "Quick bench" : "Bench") + ": " + std::to_string(runs.size()) +
+          " runs in " + std::to_string(jobs) + " processes, " + num(wall_s) +
+          " s wall; cells are the mean over seeds and its 95 % interval (Student t).\n";
+    std::vector<std::string> failed;
+    int claims_checked = 0;
+    for (std::size_t t = 0; t < plans.size(); ++t) {
+      const TaskPlan& plan = plans[t];
+      const TaskDescription& task = *plan.task;
+      const TaskResults results = collect(plan, t, runs);
+      Json tj = Json::object();
+      tj["task"] = task.name;
+      tj["controllers"] = task.controllers;
+      tj["seeds"] = plan.seeds;
+      tj["overrides"] = plan.set_args;
+      tj["claims_file"] = plan.claims.claims.empty() ? "" : plan.claims.source;
+      for (const auto& job : runs) {
+        if (job.task_index == t) {
+          tj["params"] = job.metrics_json["params"];
+          break;
+        }
+      }
+      Json run_list = Json::array();
+      for (const auto& job : runs) {
+        if (job.task_index != t) continue;
+        run_list.push_back(Json{{"controller", job.controller},
+                                {"seed", job.seed},
+                                {"status", job.metrics_json["status"]},
+                                {"metrics", job.metrics_json["metrics"]},
+                                {"timing", job.metrics_json["timing"]},
+                                {"dir", job.dir.string()}});
+      }
+      tj["runs"] = std::move(run_list);
+      Json summary = Json::object();
+      for (const auto& [ref, values] : results.samples) {
+        if (values.empty()) continue;
+        Json s = stats_json(sample_stats(values));
+        s["direction"] = std::string(direction_name(metric_direction(ref.metric)));
+        summary[ref.controller][ref.metric] = std::move(s);
+      }
+      tj["summary"] = summary;
+      Json timing = Json::object();
+      for (const auto& controller : task.controllers) {
+        timing[controller] =
+            Json{{"real_time_factor", stats_json(sample_stats(results.rtf.at(controller)))},
+                 {"physics_share", stats_json(sample_stats(results.physics_share.at(controller)))}};
+      }
+      tj["timing"] = std::move(timing);
+
+      // The table: one row per metric, controllers side by side.
+      md += "\n## " + task.name + " (" + std::to_string(plan.seeds) + " seed" +
+            (plan.seeds == 1 ? "" : "s") + ")\n\n";
+      if (!plan.set_args.empty()) {
+        md += "Overrides:";
+        for (const auto& s : plan.set_args) md += " `" + s + "`";
+        md += "\n\n";
+      }
+      std::vector<std::string> header{"metric", "better"};
+      for (const auto& c : task.controllers) {
+        header.push_back(c);
+        if (!baseline.is_null()) header.push_back("change");
+      }
+      md += md_row(header);
+      std::vector<std::string> rule(header.size(), "---");
+      md += md_row(rule);
+      std::vector<std::string> status_row{"runs ok", ""};
+      for (const auto& c : task.controllers) {
+        const auto& [ok, total] = results.ok.at(c);
+        status_row.push_back(std::to_string(ok) + "/" + std::to_string(total));
+        if (!baseline.is_null()) status_row.push_back("");
+      }
+      md += md_row(status_row);
+      for (const auto& metric : results.metric_names) {
+        std::vector<std::string> row{metric, std::string(direction_name(metric_direction(metric)))};
+        for (const auto& c : task.controllers) {
+          const auto* values = find_samples(results.samples, c, metric);
+          const SampleStats s = sample_stats(values == nullptr ? std::vector<double>{} : *values);
+          row.push_back(stats_cell(s));
+          if (!baseline.is_null()) {
+            row.push_back(
+                s.count == 0
+                    ? "-"
+                    : change_cell(baseline_entry(baseline, task.name, c, metric), s).first);
+          }
+        }
+        md += md_row(row);
+      }
+      for (const auto* which : {"real-time factor", "physics share of wall time"}) {
+        std::vector<std::string> row{which, ""};
+        for (const auto& c : task.controllers) {
+          const auto& values = std::string(which) == "real-time factor"
+                                   ? results.rtf.at(c)
+                                   : results.physics_share.at(c);
+          row.push_back(stats_cell(sample_stats(values)));
+          if (!baseline.is_null()) row.push_back("");
+        }
+        md += md_row(row);
+      }
+
+      // The claims.
+      Json claims = Json::array();
+      if (!plan.claims.claims.empty()) {
+        md += "\n| claim | mean [95 % interval] | bound | verdict |\n|---|---|---|---|\n";
+      }
+      for (const auto& claim : plan.claims.claims) {
+        const ClaimVerdict v = check_claim(claim, results.samples);
+        ++claims_checked;
+        Json cj{{"claim", claim.text()},     {"why", claim.why},   {"origin", claim.origin},
+                {"holds", v.holds},          {"reason", v.reason}, {"lhs", stats_json(v.lhs)},
+                {"bound", num_json(v.bound)}};
+        if (v.rhs) cj["rhs"] = stats_json(*v.rhs);
+        claims.push_back(std::move(cj));
+        md += md_row({"`" + claim.text() + "`", stats_cell(v.lhs), num(v.bound),
+                      v.holds ? "holds" : "**fails**"});
+        if (!v.holds) {
+          failed.push_back(task.name + ": " + claim.text() + " (" + v.reason + "; " + claim.origin +
+                           ")");
+        }
+      }
+      tj["claims"] = std::move(claims);
+      task_list.push_back(std::move(tj));
+    }
+    root["tasks"] = std::move(task_list);
+    root["claims"] = Json{{"checked", claims_checked},
+                          {"failed", static_cast<int>(failed.size())},
+                          {"failures", failed}};
+    md += "\n" + std::to_string(claims_checked) + " claims checked, " +
+          std::to_string(failed.size()) + " failed.\n";
+    fs::create_directories(out);
+    write_file_atomically(out / "bench.json", root.dump(2) + "\n");
+    write_file_atomically(out / "bench.md", md);
+    if (!o->quiet) std::printf("%s", md.c_str());
+    std::printf("report: %s and %s (%.0f s wall)\n", (out / "bench.md").string().c_str(),
+                (out / "bench.json").string().c_str(), wall_s);
+    for (const auto& f : failed)
+      std::fprintf(stderr, "tandem bench: claim failed: %s\n", f.c_str());
+    exit_code = failed.empty() ? 0 : 1;
+  });
+}
+
+}  // namespace tandem::cli
