@@ -37,7 +37,7 @@ namespace tandem::cli {
 namespace {
 
 namespace fs = std::filesystem;
-using Json = nlohmann::json;
+using Json = nlohmann::ordered_json;
 
 struct BenchOptions {
   std::vector<std::string> tasks;

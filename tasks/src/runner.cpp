@@ -11,6 +11,7 @@
 #include "tandem/core/input_error.hpp"
 #include "tandem/engine/atomic_file.hpp"
 #include "tandem/tasks/assets.hpp"
+#include "tandem/tasks/stats.hpp"
 #include "tandem_tasks_build_config.hpp"
 
 namespace tandem {
@@ -55,6 +56,33 @@ Json build_json() {
 bool all_finite(const MetricSet& metrics) {
   return std::all_of(metrics.entries().begin(), metrics.entries().end(),
                      [](const auto& entry) { return std::isfinite(entry.second); });
+}
+
+// The values of `metric` over the runs of `controller`, in run order.
+std::vector<double> metric_values(const std::vector<CompareRun>& runs,
+                                  const std::string& controller, const std::string& metric) {
+  std::vector<double> values;
+  for (const auto& run : runs) {
+    if (run.controller == controller && run.metrics.contains(metric)) {
+      values.push_back(run.metrics.get(metric));
+    }
+  }
+  return values;
+}
+
+// Which of `first` and `other` is better on a metric of `direction`, from the difference
+// other - first: the better one's name ("-" when the metric has no direction or the means are
+// equal), and whether the Welch interval excludes zero.
+std::pair<std::string, bool> better_of(const std::string& first, const std::string& other,
+                                       MetricDirection direction, const WelchDifference& d) {
+  if (direction == MetricDirection::kNeither || d.difference == 0.0 ||
+      !std::isfinite(d.difference)) {
+    return {"-", false};
+  }
+  const bool other_lower = d.difference < 0.0;
+  const bool other_better = (direction == MetricDirection::kLowerIsBetter) == other_lower;
+  const bool significant = std::isfinite(d.ci.low) && (d.ci.low > 0.0 || d.ci.high < 0.0);
+  return {other_better ? other : first, significant};
 }
 
 std::string format_cell(double value) {
@@ -239,13 +267,40 @@ std::string compare_json(const TaskDescription& task, const std::vector<std::str
   root["runs"] = std::move(run_list);
   Json summary = Json::object();
   for (const auto& s : summarize(controllers, runs)) {
-    summary[s.controller][s.metric] = Json{{"mean", number_json(s.mean)},
-                                           {"stddev", number_json(s.stddev)},
-                                           {"min", number_json(s.min)},
-                                           {"max", number_json(s.max)},
-                                           {"count", s.count}};
+    const SampleStats stats = sample_stats(metric_values(runs, s.controller, s.metric));
+    summary[s.controller][s.metric] =
+        Json{{"mean", number_json(s.mean)},
+             {"stddev", number_json(s.stddev)},
+             {"ci95", Json::array({number_json(stats.ci.low), number_json(stats.ci.high)})},
+             {"min", number_json(s.min)},
+             {"max", number_json(s.max)},
+             {"count", s.count},
+             {"direction", std::string(direction_name(metric_direction(s.metric)))}};
   }
   root["summary"] = std::move(summary);
+  // Each controller against the first: other - first with Welch's 95 % interval.
+  Json differences = Json::object();
+  const auto summaries = summarize(controllers, runs);
+  for (std::size_t c = 1; c < controllers.size(); ++c) {
+    for (const auto& s : summaries) {
+      if (s.controller != controllers.front()) continue;
+      const auto first = metric_values(runs, controllers.front(), s.metric);
+      const auto other = metric_values(runs, controllers[c], s.metric);
+      if (other.empty()) continue;
+      const WelchDifference d = welch_difference(first, other);
+      const auto [better, significant] =
+          better_of(controllers.front(), controllers[c], metric_direction(s.metric), d);
+      differences[controllers[c]][s.metric] =
+          Json{{"difference", number_json(d.difference)},
+               {"ci95", Json::array({number_json(d.ci.low), number_json(d.ci.high)})},
+               {"standard_error", number_json(d.standard_error)},
+               {"dof", number_json(d.dof)},
+               {"better", better},
+               {"significant", significant}};
+    }
+  }
+  root["against"] = controllers.front();
+  root["differences"] = std::move(differences);
   root["timing"] = Json{{"sim_time_s", sim_time_s}, {"wall_time_s", wall_time_s}};
   root["build"] = build_json();
   return root.dump(2) + "\n";
@@ -279,7 +334,11 @@ std::string compare_table(const std::vector<std::string>& controllers,
       for (const auto& s : summaries) {
         if (s.controller != controller || s.metric != metric) continue;
         cell = format_cell(s.mean);
-        if (s.count > 1) cell += " ± " + format_cell(s.stddev);
+        if (s.count > 1) {
+          const SampleStats stats = sample_stats(metric_values(runs, controller, metric));
+          cell += " ± " + format_cell(s.stddev) + " [" + format_cell(stats.ci.low) + ", " +
+                  format_cell(stats.ci.high) + "]";
+        }
       }
       row.push_back(cell);
     }
@@ -320,6 +379,38 @@ std::string compare_table(const std::vector<std::string>& controllers,
       }
       table.push_back('\n');
     }
+  }
+  if (controllers.size() < 2) return table;
+  // Each controller against the first: the difference of the means with Welch's 95 % interval
+  // and the better one by the metric's declared direction ("n.s." when the interval holds 0).
+  table += "\nagainst " + controllers.front() + " (difference of means, Welch 95 % interval):\n\n";
+  std::string header_row = "| metric | better |";
+  std::string rule_row = "|:--|:--|";
+  for (std::size_t c = 1; c < controllers.size(); ++c) {
+    header_row += " " + controllers[c] + " - " + controllers.front() + " | better |";
+    rule_row += "--:|:--|";
+  }
+  table += header_row + "\n" + rule_row + "\n";
+  for (const auto& metric : metric_names) {
+    const MetricDirection direction = metric_direction(metric);
+    std::string row = "| " + metric + " | " + std::string(direction_name(direction)) + " |";
+    const auto first = metric_values(runs, controllers.front(), metric);
+    for (std::size_t c = 1; c < controllers.size(); ++c) {
+      const auto other = metric_values(runs, controllers[c], metric);
+      if (first.empty() || other.empty()) {
+        row += " - | - |";
+        continue;
+      }
+      const WelchDifference d = welch_difference(first, other);
+      const auto [better, significant] =
+          better_of(controllers.front(), controllers[c], direction, d);
+      std::string cell = format_cell(d.difference);
+      if (std::isfinite(d.ci.low)) {
+        cell += " [" + format_cell(d.ci.low) + ", " + format_cell(d.ci.high) + "]";
+      }
+      row += " " + cell + " | " + better + (better != "-" && !significant ? " (n.s.)" : "") + " |";
+    }
+    table += row + "\n";
   }
   return table;
 }
