@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # tandem set-up on a fresh Debian 12 machine: installs the Debian packages of
 # scripts/debian-packages.txt, builds Release into build/, then runs one job:
-#   scripts/setup.sh run    the main job, the task benchmark (scripts/benchmark.sh)
+#   scripts/setup.sh run    the main job, the task benchmark: `tandem bench --quick` (every task,
+#                           every controller, the claims of tasks/claims/ checked; report in
+#                           out/bench/bench.md and bench.json; exit 1 when a claim fails)
 #   scripts/setup.sh test   every test through ctest
 #   scripts/setup.sh build  set-up and build only
 set -euo pipefail
@@ -36,7 +38,12 @@ cmake --preset release
 cmake --build --preset release -j "$jobs"
 
 case "$job" in
-  run) bash scripts/benchmark.sh ;;
+  run)
+    status=0
+    build/tandem bench --quick --out out/bench || status=$?
+    echo "bench report: $(pwd)/out/bench/bench.md (tables) and $(pwd)/out/bench/bench.json"
+    exit "$status"
+    ;;
   test) ctest --preset release -j "$jobs" ;;
   build) ;;
 esac

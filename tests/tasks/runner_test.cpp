@@ -161,7 +161,12 @@ TEST(Runner, CompareSummarisesPerControllerOverSeeds) {
   EXPECT_DOUBLE_EQ(summaries[1].mean, 100.0);
   EXPECT_EQ(summaries[1].stddev, 0.0);
   const std::string table = compare_table({"plain", "double"}, runs);
-  EXPECT_EQ(table.rfind("| controller | status |      final_x_m |   steps |\n", 0), 0U) << table;
+  EXPECT_EQ(table.rfind("| controller | status |", 0), 0U) << table;
+  EXPECT_NE(table.find(" final_x_m |"), std::string::npos) << table;
+  // Mean ± sd [95 % interval], then each controller against the first (Welch).
+  EXPECT_NE(table.find("against plain (difference of means, Welch 95 % interval)"),
+            std::string::npos)
+      << table;
   EXPECT_NE(table.find("|:-----------|:-------|"), std::string::npos) << table;
   EXPECT_NE(table.find("| plain      | 3/3 ok |"), std::string::npos) << table;
   EXPECT_NE(table.find(" ± "), std::string::npos) << table;
