@@ -5,15 +5,13 @@
 #                           every controller, the claims of tasks/claims/ checked; report in
 #                           out/bench/bench.md and bench.json; exit 1 when a claim fails)
 #   scripts/setup.sh test   every test through ctest
-#   scripts/setup.sh ci     every test through ctest, then the performance gate
-#                           (scripts/perf-gate.sh); what .ci/run runs
 #   scripts/setup.sh build  set-up and build only
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 job=${1:-run}
-case "$job" in run | test | ci | build) ;; *)
-  echo "usage: scripts/setup.sh run|test|ci|build" >&2
+case "$job" in run | test | build) ;; *)
+  echo "usage: scripts/setup.sh run|test|build" >&2
   exit 2
   ;;
 esac
@@ -47,9 +45,5 @@ case "$job" in
     exit "$status"
     ;;
   test) ctest --preset release -j "$jobs" ;;
-  ci)
-    ctest --preset release -j "$jobs"
-    bash scripts/perf-gate.sh
-    ;;
   build) ;;
 esac

@@ -78,12 +78,18 @@ WelchDifference welch_difference(const std::vector<double>& a, const std::vector
 }
 
 MetricDirection metric_direction(std::string_view metric) {
-  static constexpr std::array<std::string_view, 8> kHigher{
-      "grasped",       "done",           "contact_fraction", "wiped_area_m2",
-      "peer_messages", "platform_share", "min_clearance_m",  "min_obstacle_clearance_m"};
-  static constexpr std::array<std::string_view, 6> kNeither{
-      "internal_force_n", "demo_height_gap_m", "peak_spring_force_n",
-      "platform_motion",  "torso_motion",      "arm_motion"};
+  static constexpr std::array<std::string_view, 7> kHigher{"grasped",
+                                                           "done",
+                                                           "contact_fraction",
+                                                           "wiped_area_m2",
+                                                           "peer_messages",
+                                                           "min_clearance_m",
+                                                           "min_obstacle_clearance_m"};
+  // chair-push's joint motion and its platform share describe how W spreads the motion, not
+  // how well the task went.
+  static constexpr std::array<std::string_view, 7> kNeither{
+      "internal_force_n", "demo_height_gap_m", "peak_spring_force_n", "platform_motion",
+      "torso_motion",     "arm_motion",        "platform_share"};
   if (metric == "peak_anchor_force_n") return MetricDirection::kLowerIsBetter;
   static constexpr std::array<std::string_view, 10> kLowerParts{
       "error", "rms", "lost",       "dropped",        "touched",

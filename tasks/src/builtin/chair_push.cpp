@@ -629,9 +629,7 @@ class ChairArmController final : public ArmController {
     zero3_ = Eigen::VectorXd::Zero(3);
   }
   // The robot's full start configuration (what the servo holds at the start).
-  void set_start(const Eigen::VectorXd& q0) {
-    q_d_ = q0;
-  }
+  void set_start(const Eigen::VectorXd& q0) { q_d_ = q0; }
 
   void step(const ArmObservation& o, const PeerMessage* /*peer*/, ArmCommand& command) override {
     if (o.tick == 0) q_arm_hold_ = o.q;

@@ -46,15 +46,13 @@ enum class MetricDirection { kLowerIsBetter, kHigherIsBetter, kNeither };
 
 /// The declared direction of a metric, by name. Rules, in order:
 ///   1. Explicit exceptions (higher is better): `grasped`, `done`, `contact_fraction`,
-///      `wiped_area_m2`,
-///      `peer_messages`, `platform_share`, `min_clearance_m`, `min_obstacle_clearance_m`.
+///      `wiped_area_m2`, `peer_messages`, `min_clearance_m`, `min_obstacle_clearance_m`.
 ///   2. Explicit exceptions (neither: a result, not a score): `internal_force_n`,
 ///      `demo_height_gap_m`, `peak_spring_force_n`, `platform_motion`, `torso_motion`,
-///      `arm_motion`, names starting `base_` or `time_`.
+///      `arm_motion`, `platform_share`, names starting `base_` or `time_`.
 ///   3. Lower is better: `peak_anchor_force_n`, and names containing `error`, `rms`, `lost`,
-///   `dropped`, `touched`, `tilt`,
-///      `gap`, `hysteresis`, `change_outside`, `diff`, or ending `_to_converge`, `_cycle`,
-///      `_max_n`, `_max_abs_error_n`.
+///      `dropped`, `touched`, `tilt`, `gap`, `hysteresis`, `change_outside`, `diff`, or ending
+///      `_to_converge`, `_cycle`, `_max_n`, `_max_abs_error_n`.
 ///   4. Anything else: neither (no "better" is claimed).
 /// A metric of a new task takes a rule above or an exception added here.
 MetricDirection metric_direction(std::string_view metric);
