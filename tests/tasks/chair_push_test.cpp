@@ -181,6 +181,21 @@ TEST(ChairPush, TheWeightedIkMovesThePlatformLessThanTheArm) {
   EXPECT_LT(m.get("platform_share"), 0.5);
 }
 
+// The weld holding the chair gives a little under the push's load (Bullet's constraint error:
+// measured 5.9 mm at most with one hand, 3.4 mm with two), well inside the default
+// `grasp.slip_m` of 3 cm; a hand that lets the chair move further has lost it, and the run says
+// so in PushChair.
+TEST(ChairPush, AGraspThatSlipsIsLost) {
+  const RunOutcome held = run_chair("chair-control", {{"grasp.hands", "right"}});
+  ASSERT_TRUE(held.result.status.is_ok()) << describe(held);
+  EXPECT_GT(held.result.metrics.get("grasp_slip_max_m"), 0.0);
+  EXPECT_LT(held.result.metrics.get("grasp_slip_max_m"), 0.01);
+  const RunOutcome lost =
+      run_chair("chair-control", {{"grasp.hands", "right"}, {"grasp.slip_m", "0.002"}});
+  EXPECT_EQ(lost.result.status.to_string(), "failed:lost-grasp in PushChair");
+  EXPECT_EQ(lost.result.states.back().name, "Failed");
+}
+
 TEST(ChairPush, SameSeedSameTrace) {
   const RunOutcome a = run_chair("chair-control", {{"grasp.hands", "right"}}, 3);
   const RunOutcome b = run_chair("chair-control", {{"grasp.hands", "right"}}, 3);

@@ -163,6 +163,7 @@ struct ChairPushConfig {
   double release_s = 0.0;
   double grasp_tolerance_m = 0.0;
   double grasp_above_m = 0.0;
+  double grasp_slip_m = 0.0;
   double grasp_side_share = 0.0;
   double grasp_turn_deg = 0.0;
   double clearance_margin_m = 0.0;
@@ -258,6 +259,8 @@ ParamBinding<ChairPushConfig> make_binding() {
          "a hand closes once its TCP is this close to its grasp point");
   b.real("grasp.above_m", &C::grasp_above_m, 0.04, ParamRange::closed(0.0, 0.2), "m",
          "the TCP grasps this far above the back's top (the palm on its edge)");
+  b.real("grasp.slip_m", &C::grasp_slip_m, 0.03, positive, "m",
+         "the grasp is lost (failed:lost-grasp) once the chair moved this far in a closed hand");
   b.real("grasp.side_share", &C::grasp_side_share, 0.7, ParamRange::closed(0.0, 1.0), "",
          "each hand grasps the back's top this far out from its middle, as a share of its half "
          "width (the right hand on the right, the left on the left)");
@@ -585,6 +588,11 @@ struct ChairPlan {
   Planar chair_seen;
   double seen_s = -1.0;
   std::array<bool, 2> welded = {false, false};
+  // The chair's pose in each hand's link frame when that hand closed: a weld that gives way
+  // under load lets it drift (PushChair's lost-grasp).
+  std::array<Eigen::Isometry3d, 2> X_HandChair = {Eigen::Isometry3d::Identity(),
+                                                  Eigen::Isometry3d::Identity()};
+  double max_slip_m = 0.0;  // the largest such drift over the push
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -977,6 +985,8 @@ class GraspChair {
       if (!x.plan.welded[a] && x.t_s >= 0.7 * x.c.reach_s && (near || touching)) {
         x.world.engage(x.grasps[a]);
         x.plan.welded[a] = true;
+        x.plan.X_HandChair[a] = x.world.multibody(x.robot).link_pose(x.hand_links[a]).inverse() *
+                                x.world.body_pose(x.chair);
       }
       all = all && x.plan.welded[a];
     }
@@ -993,7 +1003,15 @@ class PushChair {
   static Transition step(const LoopContext& x) {
     if (x.collided) return {StateId::kFailed, "collision"};
     for (int a = 0; a < 2; ++a) {
-      if (x.plan.grasping[a] && !x.world.is_held(x.grasps[a])) {
+      if (!x.plan.grasping[a]) continue;
+      // The grasp is lost when its weld was released or gave way: the chair moved more than
+      // `grasp.slip_m` in the hand since it closed.
+      const Eigen::Isometry3d X_HC =
+          x.world.multibody(x.robot).link_pose(x.hand_links[a]).inverse() *
+          x.world.body_pose(x.chair);
+      const double slip_m = (X_HC.translation() - x.plan.X_HandChair[a].translation()).norm();
+      x.plan.max_slip_m = std::max(x.plan.max_slip_m, slip_m);
+      if (!x.world.is_held(x.grasps[a]) || slip_m > x.c.grasp_slip_m) {
         return {StateId::kFailed, "lost-grasp"};
       }
     }
@@ -1612,6 +1630,7 @@ class ChairPushTask final : public BoundTask<ChairPushConfig> {
       m.set(std::string("time_") + state_name(s) + "_s", time);
     }
     m.set("done", plan.state == StateId::kDone ? 1.0 : 0.0);
+    m.set("grasp_slip_max_m", plan.max_slip_m);
     // The base pose ComputeTargetRobotPose chose, in the chair's frame as it was estimated.
     const Planar base_C = plan.estimate.chair.inverse().compose(plan.base_goal);
     m.set("base_x_chair_m", base_C.x);
@@ -1638,6 +1657,7 @@ class ChairPushTask final : public BoundTask<ChairPushConfig> {
       m.set(name, 0.0);
     }
     m.set("done", 0.0);
+    m.set("grasp_slip_max_m", 0.0);
     return m;
   }
 
