@@ -3,7 +3,10 @@
 // grasps and pushes; the chair controller (report Fig 2.6) closes the push on the chair's
 // measured pose.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <string>
 #include <vector>
@@ -202,6 +205,33 @@ TEST(ChairPush, SameSeedSameTrace) {
   const RunOutcome c = run_chair("chair-control", {{"grasp.hands", "right"}}, 4);
   EXPECT_EQ(a.trace.to_csv(), b.trace.to_csv());
   EXPECT_NE(a.trace.to_csv(), c.trace.to_csv());  // the vision noise is seeded
+}
+
+// Explicit obstacle poses from a file; a malformed file is refused naming it, the place and what
+// was expected.
+TEST(ChairPush, ObstaclesFromAFile) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("tandem_chair_obstacles_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto good = dir / "obstacles.toml";
+  std::ofstream(good) << "[[obstacle]]\nx_m = -0.5\ny_m = -0.2\n\n[[obstacle]]\nx_m = 1.0\n"
+                         "y_m = 1.4\n";
+  const RunOutcome o =
+      run_chair("chair-control", {{"obstacle.layout", "file"}, {"obstacle.file", good.string()}});
+  EXPECT_TRUE(o.result.status.is_ok()) << describe(o);
+  EXPECT_GT(o.result.metrics.get("min_obstacle_clearance_m"), 0.0);
+  const auto bad = dir / "bad.toml";
+  std::ofstream(bad) << "[[obstacle]]\nx_m = \"near\"\ny_m = 0.0\n";
+  try {
+    run_chair("chair-control", {{"obstacle.layout", "file"}, {"obstacle.file", bad.string()}});
+    ADD_FAILURE() << "a malformed obstacle file was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(bad.string() + ":1: obstacle 1: x_m must be a number"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(run_chair("chair-control", {{"obstacle.layout", "file"}}), InputError);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(ChairPush, RefusesAChairStandingInTheTable) {

@@ -43,15 +43,20 @@
 // `arm_motion` (sum of |dq| over the push of the measured joints, in q's units, m and rad as W
 // weighs them), `platform_share`, the chosen base pose in the chair's frame; label `grasp`
 // (`left`, `right`, `both`, `none`); `states`.
+#include <toml++/toml.h>
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <memory>
 #include <numbers>
 #include <optional>
 #include <random>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -80,11 +85,11 @@ enum class ChairController { kChairControl, kOpenLoop };
 const ChoiceTable<ChairController> kControllers{{"chair-control", ChairController::kChairControl},
                                                 {"open-loop", ChairController::kOpenLoop}};
 
-enum class ObstacleLayout { kNone, kLeft, kRight, kFront, kBlocked, kCustom };
+enum class ObstacleLayout { kNone, kLeft, kRight, kFront, kBlocked, kFile };
 const ChoiceTable<ObstacleLayout> kLayouts{
     {"none", ObstacleLayout::kNone},       {"left", ObstacleLayout::kLeft},
     {"right", ObstacleLayout::kRight},     {"front", ObstacleLayout::kFront},
-    {"blocked", ObstacleLayout::kBlocked}, {"custom", ObstacleLayout::kCustom}};
+    {"blocked", ObstacleLayout::kBlocked}, {"file", ObstacleLayout::kFile}};
 
 enum class HandChoice { kAuto, kLeft, kRight, kBoth };
 const ChoiceTable<HandChoice> kHands{{"auto", HandChoice::kAuto},
@@ -144,8 +149,7 @@ struct ChairPushConfig {
   double straight_length_m = 0.0;
   double pre_target_m = 0.0;
   ObstacleLayout layout = ObstacleLayout::kNone;
-  double obstacle_x_m = 0.0;
-  double obstacle_y_m = 0.0;
+  std::filesystem::path obstacle_file;
   HandChoice hands = HandChoice::kAuto;
   double vision_noise_m = 0.0;
   double vision_noise_deg = 0.0;
@@ -220,9 +224,10 @@ ParamBinding<ChairPushConfig> make_binding() {
   b.choice("obstacle.layout", &C::layout, kLayouts, ObstacleLayout::kNone,
            "obstacles around the chair's start: none; left or right (a box behind the chair's "
            "left or right side); front (a box beside the push path); blocked (left, right and "
-           "behind: no grasp); custom (one box at obstacle.x_m, obstacle.y_m)");
-  b.real("obstacle.x_m", &C::obstacle_x_m, 0.0, room, "m", "custom obstacle centre x in W");
-  b.real("obstacle.y_m", &C::obstacle_y_m, 1.5, room, "m", "custom obstacle centre y in W");
+           "behind: no grasp); file (the boxes of obstacle.file)");
+  b.optional_file("obstacle.file", &C::obstacle_file,
+                  "obstacle.layout=file: a TOML file of [[obstacle]] tables, each with x_m and "
+                  "y_m, the centre in W of a 0.5 m box");
   b.choice("grasp.hands", &C::hands, kHands, HandChoice::kAuto,
            "auto: both hands when feasible, else the one-hand grasp with the better "
            "manipulability; left, right, both: only that grasp is considered");
@@ -453,6 +458,50 @@ struct Obstacle {
   Eigen::Vector2d centre;
 };
 
+// The obstacles of a TOML file: [[obstacle]] tables with x_m and y_m [m, in W]. InputError
+// naming the file, the place and what was expected.
+std::vector<Obstacle> read_obstacle_file(const std::filesystem::path& path) {
+  if (path.empty()) {
+    throw InputError("obstacle.layout file needs obstacle.file (a TOML file of [[obstacle]])");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("obstacle.file: " + path.string() + ": cannot open file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  toml::table table;
+  try {
+    table = toml::parse(text.str(), path.string());
+  } catch (const toml::parse_error& error) {
+    throw InputError(path.string() + ":" + std::to_string(error.source().begin.line) + ":" +
+                     std::to_string(error.source().begin.column) +
+                     ": TOML syntax error: " + std::string(error.description()));
+  }
+  const toml::array* list = table["obstacle"].as_array();
+  if (list == nullptr || list->empty()) {
+    throw InputError(path.string() +
+                     ": expected [[obstacle]] tables, each with x_m and y_m (numbers, m)");
+  }
+  std::vector<Obstacle> out;
+  for (std::size_t i = 0; i < list->size(); ++i) {
+    const toml::table* entry = (*list)[i].as_table();
+    const auto coordinate = [&](const char* key) {
+      const std::optional<double> v =
+          entry != nullptr ? (*entry)[key].value<double>() : std::nullopt;
+      if (!v || !std::isfinite(*v) || std::abs(*v) > 4.0) {
+        const auto line = entry != nullptr ? entry->source().begin.line : 0;
+        throw InputError(path.string() + ":" + std::to_string(line) + ": obstacle " +
+                         std::to_string(i + 1) + ": " + key +
+                         " must be a number in [-4, 4] m (the room)");
+      }
+      return *v;
+    };
+    const double x_m = coordinate("x_m");
+    const double y_m = coordinate("y_m");
+    out.push_back({Eigen::Vector2d(x_m, y_m)});
+  }
+  return out;
+}
+
 std::vector<Obstacle> obstacles_for(const ChairPushConfig& c, const Planar& chair,
                                     const Planar& target) {
   std::vector<Obstacle> out;
@@ -480,8 +529,8 @@ std::vector<Obstacle> obstacles_for(const ChairPushConfig& c, const Planar& chai
     case ObstacleLayout::kBlocked:
       for (const double side : {-0.85, -0.35, 0.35, 0.85}) out.push_back(beside(-1.0, side));
       break;
-    case ObstacleLayout::kCustom:
-      out.push_back({Eigen::Vector2d(c.obstacle_x_m, c.obstacle_y_m)});
+    case ObstacleLayout::kFile:
+      out = read_obstacle_file(c.obstacle_file);
       break;
   }
   return out;
