@@ -50,21 +50,6 @@ struct BenchOptions {
   bool quiet = false;
 };
 
-std::uint64_t parse_count(const std::string& flag, const std::string& text, std::uint64_t min,
-                          std::uint64_t max) {
-  std::uint64_t value = 0;
-  const char* end = text.data() + text.size();
-  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
-  const bool digits_only = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) {
-    return c >= '0' && c <= '9';
-  });
-  if (!digits_only || ec != std::errc() || ptr != end || value < min || value > max) {
-    throw InputError(flag + ": expected an integer in [" + std::to_string(min) + ", " +
-                     std::to_string(max) + "], got '" + text + "'");
-  }
-  return value;
-}
-
 // One task of the bench: what runs and what is claimed.
 struct TaskPlan {
   const TaskDescription* task = nullptr;

@@ -240,6 +240,11 @@ struct CompareOptions {
   bool quiet = false;
 };
 
+// Seeds are integers in [0, 2^63 - 1], so that every seed has one spelling.
+constexpr std::uint64_t kMaxSeed = (std::uint64_t{1} << 63U) - 1U;
+
+}  // namespace
+
 // A flag's value as an unsigned decimal integer in [min, max]: digits only (no sign, no
 // exponent, no spaces), no overflow. Throws InputError naming the flag otherwise.
 std::uint64_t parse_count(const std::string& flag, const std::string& text, std::uint64_t min,
@@ -256,11 +261,6 @@ std::uint64_t parse_count(const std::string& flag, const std::string& text, std:
   }
   return value;
 }
-
-// Seeds are integers in [0, 2^63 - 1], so that every seed has one spelling.
-constexpr std::uint64_t kMaxSeed = (std::uint64_t{1} << 63U) - 1U;
-
-}  // namespace
 
 void add_run_commands(CLI::App& app, int& exit_code) {
   // One asset cache for the process: robots and meshes are read once and shared by every run of

@@ -1,5 +1,8 @@
 #pragma once
 
+#include <cstdint>
+#include <string>
+
 namespace CLI {
 class App;
 }
@@ -29,5 +32,10 @@ void add_bench_commands(CLI::App& app, int& exit_code);
 void add_run_commands(CLI::App& app, int& exit_code);
 /// report (cmd_report.cpp).
 void add_report_commands(CLI::App& app, int& exit_code);
+
+/// A flag's value as an unsigned decimal integer in [min, max]: digits only (no sign, no
+/// exponent, no spaces), no overflow. Throws InputError naming the flag otherwise.
+std::uint64_t parse_count(const std::string& flag, const std::string& text, std::uint64_t min,
+                          std::uint64_t max);
 
 }  // namespace tandem::cli

@@ -71,9 +71,9 @@ TEST(Runner, MetricsJsonHasTheDesignLayoutWithResolvedParams) {
   std::vector<std::string> keys;
   for (const auto& item : json.items()) keys.push_back(item.key());
   // The design's layout, with `states` (a task's state machine, issue 11) after `labels`.
-  EXPECT_EQ(keys, (std::vector<std::string>{"task", "controller", "seed", "status", "plant",
-                                            "params", "metrics", "labels", "states", "cycles",
-                                            "timing", "build"}));
+  EXPECT_EQ(keys,
+            (std::vector<std::string>{"task", "controller", "seed", "status", "plant", "params",
+                                      "metrics", "labels", "states", "cycles", "timing", "build"}));
   EXPECT_TRUE(json["states"].is_array());
   EXPECT_EQ(json["task"], "walk");
   EXPECT_EQ(json["seed"], 42);

@@ -1086,7 +1086,7 @@ class ChairPushHooks final : public EpisodeHooks {
  public:
   ChairPushHooks(TraceRecorder& trace, const ChairPushConfig& c, ChairPlan& plan,
                  BulletArmsWorld& arms_world, std::array<ChairArmController*, 2> arms,
-                 std::array<GraspHandle, 2>& grasps, const Eigen::Vector3d& com_C, double dt_s,
+                 std::array<GraspHandle, 2>& grasps, const Eigen::Vector3d& com_C,
                  std::mt19937_64& vision_rng, std::vector<TaskResult::StateSpan>& states,
                  const std::vector<Obstacle>& obstacles, const Planar& table,
                  std::shared_ptr<const MeshBvh> chair_bvh)
@@ -1097,7 +1097,6 @@ class ChairPushHooks final : public EpisodeHooks {
         arms_(arms),
         grasps_(grasps),
         com_C_(com_C),
-        dt_s_(dt_s),
         rng_(vision_rng),
         states_(states),
         robot_(arms_world.scene().robot("armar")),
@@ -1355,7 +1354,6 @@ class ChairPushHooks final : public EpisodeHooks {
   std::array<ChairArmController*, 2> arms_;
   std::array<GraspHandle, 2>& grasps_;
   Eigen::Vector3d com_C_;
-  double dt_s_;
   std::mt19937_64& rng_;
   std::normal_distribution<double> gauss_{0.0, 1.0};
   std::vector<TaskResult::StateSpan>& states_;
@@ -1644,7 +1642,7 @@ class ChairPushTask final : public BoundTask<ChairPushConfig> {
         merged.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
       }
     }
-    ChairPushHooks hooks(context.trace, c, plan, arms_world, arm_ptrs, grasps, geometry.com_C, dt_s,
+    ChairPushHooks hooks(context.trace, c, plan, arms_world, arm_ptrs, grasps, geometry.com_C,
                          vision, result.states, obstacles, table, make_mesh_bvh(merged));
     hooks.begin(StateId::kApproach);
     result.states.reserve(16);  // the loop's transitions allocate nothing
