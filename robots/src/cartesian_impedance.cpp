@@ -1,5 +1,6 @@
 #include "tandem/robots/cartesian_impedance.hpp"
 
+#include <Eigen/Cholesky>
 #include <cmath>
 #include <string>
 
@@ -27,6 +28,11 @@ void CartesianImpedanceParams::validate() const {
   if (!(joint_damping >= 0.0) || !std::isfinite(joint_damping)) {
     throw InputError("CartesianImpedanceParams: 'joint_damping' must be finite and >= 0, got " +
                      format_double(joint_damping));
+  }
+  if (!(nullspace_stiffness >= 0.0) || !std::isfinite(nullspace_stiffness)) {
+    throw InputError(
+        "CartesianImpedanceParams: 'nullspace_stiffness' must be finite and >= 0, got " +
+        format_double(nullspace_stiffness));
   }
 }
 
@@ -76,6 +82,28 @@ void cartesian_impedance_torques(const RobotModel& model, RobotData& data,
   for (int k = 0; k < n; ++k) {
     const int dof = chain.dofs[static_cast<std::size_t>(k)].value;
     tau[dof] = J_B.col(k).dot(F_B) - params.joint_damping * qdot[dof];
+  }
+  if (params.nullspace_stiffness > 0.0) {
+    if (params.q_nullspace.size() != n) {
+      throw InputError("cartesian_impedance_torques: chain '" + chain.name + "' has " +
+                       std::to_string(n) + " dofs, got a null-space posture of size " +
+                       std::to_string(params.q_nullspace.size()));
+    }
+    // tau_0 = k_n (q_ref - q); N^T tau_0 = tau_0 - J^T y with (J J^T + l^2 I) y = J tau_0.
+    Matrix6d A = kNullspaceDamping * kNullspaceDamping * Matrix6d::Identity();
+    Vector6d J_tau0 = Vector6d::Zero();
+    for (int k = 0; k < n; ++k) {
+      const int dof = chain.dofs[static_cast<std::size_t>(k)].value;
+      const double tau0 = params.nullspace_stiffness * (params.q_nullspace[k] - q[dof]);
+      A.noalias() += J_B.col(k) * J_B.col(k).transpose();
+      J_tau0 += J_B.col(k) * tau0;
+    }
+    const Vector6d y = A.ldlt().solve(J_tau0);
+    for (int k = 0; k < n; ++k) {
+      const int dof = chain.dofs[static_cast<std::size_t>(k)].value;
+      const double tau0 = params.nullspace_stiffness * (params.q_nullspace[k] - q[dof]);
+      tau[dof] += tau0 - J_B.col(k).dot(y);
+    }
   }
 }
 

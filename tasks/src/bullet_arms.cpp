@@ -66,6 +66,7 @@ BulletArmsWorld::BulletArmsWorld(Scene scene, const std::vector<ArmSpec>& arms,
     }
     arm.impedance.frame = spec.impedance_frame;
     arm.impedance.joint_damping = spec.joint_damping;
+    arm.impedance.q_nullspace = Eigen::VectorXd::Zero(arm.chain->num_dofs());
     arm.tau = Eigen::VectorXd::Zero(robot.model->num_dofs());
     for (const ServoDof& servo : spec.servo_dofs) {
       const int dof = model.dof_index(servo.joint).value;
@@ -97,6 +98,17 @@ BulletArmsWorld::BulletArmsWorld(Scene scene, const std::vector<ArmSpec>& arms,
     }
     read_state(robot);
     robot.q_hold = robot.q;
+    keep_posture(static_cast<int>(r));
+  }
+}
+
+void BulletArmsWorld::keep_posture(int robot_slot) {
+  const Robot& robot = robots_[static_cast<std::size_t>(robot_slot)];
+  for (Arm& arm : arms_) {
+    if (arm.robot != robot_slot) continue;
+    for (int k = 0; k < arm.chain->num_dofs(); ++k) {
+      arm.impedance.q_nullspace[k] = robot.q[arm.chain->dofs[static_cast<std::size_t>(k)].value];
+    }
   }
 }
 
@@ -125,6 +137,7 @@ void BulletArmsWorld::set_robot_configuration(int arm, const Eigen::Ref<const Ei
   robot.q_hold = robot.q;
   robot.qdot_hold.setZero();
   robot.dirty = true;
+  keep_posture(arms_[static_cast<std::size_t>(arm)].robot);
 }
 
 Eigen::Isometry3d BulletArmsWorld::tcp_pose(int arm) {
@@ -198,6 +211,12 @@ void BulletArmsWorld::command(int arm, const ArmCommand& command) {
       a.impedance.stiffness_nm_per_rad = command.stiffness_nm_per_rad;
       a.impedance.damping_ns_per_m = command.damping_ns_per_m;
       a.impedance.damping_nms_per_rad = command.damping_nms_per_rad;
+      a.impedance.nullspace_stiffness = command.nullspace_stiffness_nm_per_rad;
+      if (command.q_nullspace.size() > 0) {
+        TANDEM_CHECK(command.q_nullspace.size() == a.impedance.q_nullspace.size(),
+                     "one null-space posture entry per chain dof");
+        a.impedance.q_nullspace = command.q_nullspace;
+      }
       cartesian_impedance_torques(*robot.model, robot.data, *a.chain, robot.X_WB, robot.q,
                                   robot.qdot, a.target, a.impedance, a.tau);
       break;

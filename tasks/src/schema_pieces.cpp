@@ -49,6 +49,7 @@ void ImpedanceConfig::apply(ArmCommand& command) const {
   command.stiffness_nm_per_rad.setConstant(stiffness_nm_per_rad);
   command.damping_ns_per_m.setConstant(damping_ns_per_m);
   command.damping_nms_per_rad.setConstant(damping_nms_per_rad);
+  command.nullspace_stiffness_nm_per_rad = nullspace_nm_per_rad;
 }
 
 ParamBinding<ImpedanceConfig> impedance_binding(const std::string& prefix,
@@ -65,6 +66,10 @@ ParamBinding<ImpedanceConfig> impedance_binding(const std::string& prefix,
          non_negative, "N s/m", "TCP translational damping");
   b.real(prefix + ".damping_nms_per_rad", &ImpedanceConfig::damping_nms_per_rad,
          d.damping_nms_per_rad, non_negative, "N m s/rad", "TCP rotational damping");
+  b.real(prefix + ".nullspace_nm_per_rad", &ImpedanceConfig::nullspace_nm_per_rad,
+         d.nullspace_nm_per_rad, non_negative, "N m/rad",
+         "null-space posture stiffness per joint towards the arm's start posture (a redundant "
+         "Bullet arm; moves no TCP wrench; 0: none)");
   return b;
 }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -249,6 +250,78 @@ TEST(CartesianImpedance, TwoArmsPlusOneGravityTermEqualWholeRobot) {
     }
   }
   EXPECT_GT(arm_gravity, 1.0);
+}
+
+// The null-space posture term of a redundant arm (ARMAR-III's 7-dof right arm): with the TCP on
+// its target, k_n (q_ref - q) projected by N^T = I - J^T (J J^T + l^2 I)^-1 J. It must equal the
+// exact null-space projection of k_n (q_ref - q), pull the joints towards q_ref and exert no
+// wrench at the TCP: J tau = l^2 (J J^T + l^2 I)^-1 J tau_0, at most (l / sigma_min)^2 of J tau_0;
+// sigma_min of this J is above 0.1 (checked at 0.05), so (0.01 / 0.1)^2 = 1 %, and 2 % leaves
+// margin. Without the term the torques are the plain law's.
+TEST(CartesianImpedance, NullSpacePostureMovesNoTcpWrench) {
+  const RobotModel model = load_robot_model(kSource / "robots/armar3/armar3.urdf");
+  RobotData data(model);
+  const KinematicChain& chain = model.chain("right_arm");
+  const int n = chain.num_dofs();
+  ASSERT_GT(n, 6);
+  const Eigen::Isometry3d X_WB = rz(0.4, Eigen::Vector3d(0.5, -1.0, 0.0));
+  Eigen::VectorXd q = model.neutral_configuration();
+  Eigen::VectorXd q_ref(n);
+  for (int k = 0; k < n; ++k) {
+    const int dof = chain.dofs[static_cast<std::size_t>(k)].value;
+    q[dof] = std::clamp(0.4 * std::sin(1.3 * k + 0.5), model.lower_limits()[dof],
+                        model.upper_limits()[dof]);
+    q_ref[k] = q[dof] + 0.3 * std::cos(2.1 * k);
+  }
+  q[model.dof_index("right_elbow").value] = -0.8;
+  const Eigen::VectorXd qdot = Eigen::VectorXd::Zero(model.num_dofs());
+  forward_kinematics(model, data, q);
+  CartesianTarget target;
+  target.X_WT = tip_pose_W(data, chain, X_WB);
+  CartesianImpedanceParams params;
+  Eigen::VectorXd plain(model.num_dofs());
+  cartesian_impedance_torques(model, data, chain, X_WB, q, qdot, target, params, plain);
+  params.nullspace_stiffness = 20.0;
+  params.q_nullspace = q_ref;
+  Eigen::VectorXd tau(model.num_dofs());
+  cartesian_impedance_torques(model, data, chain, X_WB, q, qdot, target, params, tau);
+  forward_kinematics(model, data, q);
+  Eigen::MatrixXd J(6, n);
+  chain_jacobian(model, data, chain, J);
+  Eigen::VectorXd tau_chain(n);
+  Eigen::VectorXd tau0(n);
+  for (int k = 0; k < n; ++k) {
+    const int dof = chain.dofs[static_cast<std::size_t>(k)].value;
+    tau_chain[k] = tau[dof] - plain[dof];
+    tau0[k] = params.nullspace_stiffness * (q_ref[k] - q[dof]);
+  }
+  // The exact projection onto J's null space, from the SVD: V_0 V_0^T tau_0 (V_0 the right
+  // singular vectors past the 6th); the damped one differs from it by the same (l / sigma)^2.
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeFullV);
+  EXPECT_GT(svd.singularValues().minCoeff(), 0.05);
+  const Eigen::MatrixXd V0 = svd.matrixV().rightCols(n - 6);
+  const Eigen::VectorXd exact = V0 * (V0.transpose() * tau0);
+  EXPECT_LE((J * tau_chain).norm(), 0.02 * (J * tau0).norm())
+      << (J * tau_chain).transpose() << " against " << (J * tau0).transpose();
+  EXPECT_LE((tau_chain - exact).norm(), 0.02 * tau0.norm())
+      << tau_chain.transpose() << " against " << exact.transpose();
+  // Towards q_ref: tau . tau_0 = |V_0^T tau_0|^2 > 0.
+  EXPECT_GT(exact.norm(), 0.1);
+  EXPECT_GT(tau_chain.dot(tau0), 0.9 * exact.squaredNorm());
+
+  params.nullspace_stiffness = 0.0;
+  cartesian_impedance_torques(model, data, chain, X_WB, q, qdot, target, params, tau);
+  EXPECT_EQ(tau, plain);
+  params.nullspace_stiffness = 1.0;
+  params.q_nullspace = Eigen::VectorXd::Zero(3);
+  EXPECT_EQ(test::message_of([&] {
+              cartesian_impedance_torques(model, data, chain, X_WB, q, qdot, target, params, tau);
+            }),
+            "cartesian_impedance_torques: chain 'right_arm' has " + std::to_string(n) +
+                " dofs, got a null-space posture of size 3");
+  params.nullspace_stiffness = -1.0;
+  EXPECT_EQ(test::message_of([&] { params.validate(); }),
+            "CartesianImpedanceParams: 'nullspace_stiffness' must be finite and >= 0, got -1");
 }
 
 TEST(CartesianImpedance, ParameterErrors) {

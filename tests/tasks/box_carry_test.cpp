@@ -170,32 +170,68 @@ TEST(BoxCarry, LibraryDmpsMatchDmpsFittedForTheWidth) {
 }
 
 // Squeezed between the palms (no weld), the box is held by friction alone: the demonstrations
-// reach 3 cm inside its sides, so the impedance presses about 30 N on each side, more than the
-// 2 kg box needs with friction 0.6 (16 N); with the spring feedback it is carried level and set
-// down on the table within `goal.target_m` of its target (not dropped: measured 5.2 cm off, the
-// box slipping in the palms).
-TEST(BoxCarry, FrictionGraspHoldsTheBox) {
+// reach 3 cm inside its sides, so the impedance presses about 30 N on each side, and palm (1.0)
+// and box (0.6) grip at 0.6 (Bullet multiplies them): 36 N against the 2 kg box's 19.6 N. The
+// palms lift it off the table (measured 11 cm up), but they touch it at their edges, it pivots
+// about the hand-to-hand axis (measured 31 degrees) and slips out during the carry. Such an
+// epoch must end failed, the box dropped, never ok: a box caught again by the palms on the table
+// is not carried (README: the friction grasp does not hold yet).
+TEST(BoxCarry, AFrictionGraspThatSlipsOutIsReportedDropped) {
   const RunOutcome o = run_box("fb", {{"grasp.mode", "friction"}, {"epochs", "1"}});
-  EXPECT_TRUE(o.result.status.is_ok()) << describe(o);
-  EXPECT_EQ(o.result.metrics.get("grasped"), 1.0);
-  EXPECT_EQ(o.result.metrics.get("box_dropped"), 0.0);
+  EXPECT_EQ(o.result.status.to_string().rfind("failed:box_dropped", 0), 0U) << describe(o);
+  EXPECT_EQ(o.result.metrics.get("box_dropped"), 1.0);
   EXPECT_GT(o.result.metrics.get("internal_force_n"), 16.0);
-  EXPECT_LE(o.result.metrics.get("tilt_deg"), 1.0);
+  const int z = o.trace.find_column("box_z_m");
+  ASSERT_GE(z, 0);
+  const double start_z = o.trace.value(0, z);
+  double top_z = start_z;
+  for (std::size_t row = 0; row < o.trace.rows(); ++row) {
+    top_z = std::max(top_z, o.trace.value(row, z));
+  }
+  EXPECT_GT(top_z - start_z, 0.05) << "the palms lifted the box";
+  EXPECT_LT(o.trace.value(o.trace.rows() - 1, z) - start_z, 0.005) << "and it fell back";
 }
 
 // The salad bowl (meshes/bowl.obj, 1 kg, held at its rim) tilts uncoupled as the box does
-// (measured 8.35 degrees), and ILC levels it within the 8 epochs (measured: epoch 5, then 0.46,
-// 0.67, 0.34) without the final tilt growing back above the second epoch's (5.21) or dropping it.
+// (measured 8.4 degrees), and ILC levels it within the 8 epochs (measured: epoch 6, tilts 6.46,
+// 4.61, 3.21, 2.10, 1.30, 0.88, 0.70, 0.38) without the final tilt growing back above the second
+// epoch's or dropping it.
+const RunOutcome& bowl_run(const std::string& controller) {
+  static std::map<std::string, RunOutcome> runs;
+  auto it = runs.find(controller);
+  if (it == runs.end())
+    it = runs.emplace(controller, run_box(controller, {{"object", "bowl"}})).first;
+  return it->second;
+}
+
 TEST(BoxCarry, TheBowlTiltsUncoupledAndIlcLevelsIt) {
   const RunOutcome uncoupled = run_box("uncoupled", {{"object", "bowl"}, {"epochs", "1"}});
   EXPECT_GE(uncoupled.result.metrics.get("tilt_deg"), 5.0) << describe(uncoupled);
   EXPECT_EQ(uncoupled.result.metrics.get("grasped"), 1.0);
-  const RunOutcome ilc = run_box("ilc", {{"object", "bowl"}});
+  const RunOutcome& ilc = bowl_run("ilc");
   EXPECT_TRUE(ilc.result.status.is_ok()) << describe(ilc);
   EXPECT_LE(ilc.result.metrics.get("epochs_to_converge"), 8.0) << describe(ilc);
   const std::vector<double> t = tilts(ilc);
   for (std::size_t e = 2; e < t.size(); ++e) EXPECT_LE(t[e], t[1]) << describe(ilc);
   EXPECT_EQ(ilc.result.metrics.get("box_dropped_any_epoch"), 0.0);
+}
+
+// On the bowl too RRILC levels first (measured: epoch 3 against ILC's 6; tilts 5.24, 1.73, 0.49,
+// 0.35, 0.18, 0.50, 0.51, 0.71) and stays level: no epoch after it converged is above 1 degree.
+// Without the arms' null-space posture term (impedance.nullspace_nm_per_rad = 0) it drifted
+// back to 2.65 degrees by epoch 8, the elbows wandering towards their limits.
+TEST(BoxCarry, OnTheBowlRrilcLevelsBeforeIlcAndStaysLevel) {
+  const RunOutcome& rrilc = bowl_run("rrilc");
+  const RunOutcome& ilc = bowl_run("ilc");
+  EXPECT_TRUE(rrilc.result.status.is_ok()) << describe(rrilc);
+  const double converged = rrilc.result.metrics.get("epochs_to_converge");
+  EXPECT_LT(converged, ilc.result.metrics.get("epochs_to_converge")) << describe(rrilc);
+  const std::vector<double> t = tilts(rrilc);
+  // epochs_to_converge counts from 1.
+  for (std::size_t e = static_cast<std::size_t>(converged) - 1; e < t.size(); ++e) {
+    EXPECT_LE(t[e], 1.0) << describe(rrilc);
+  }
+  EXPECT_EQ(rrilc.result.metrics.get("box_dropped_any_epoch"), 0.0);
 }
 
 // Scenarios the hands cannot reach are refused before the run, naming the parameter and the

@@ -108,6 +108,7 @@ struct BoxCarryConfig {
   double box_down_m = 0.0;
   double box_side_m = 0.0;
   double box_friction = 0.0;
+  double hand_friction = 0.0;
   GraspMode grasp_mode = GraspMode::kWeld;
   double gap_m = 0.0;
   double squeeze_m = 0.0;
@@ -180,6 +181,9 @@ ParamBinding<BoxCarryConfig> make_binding() {
          "grasp height below the midpoint of the hands' start positions");
   b.real("box.friction", &C::box_friction, 0.6, ParamRange::closed(0.0, 2.0), "",
          "friction of the object and the table");
+  b.real("hand.friction", &C::hand_friction, 1.0, ParamRange::closed(0.0, 2.0), "",
+         "friction of the robot's links (the palms' rubber pads); Bullet multiplies it with the "
+         "object's, so the default palm on the default box grips at 0.6");
   b.choice("grasp.mode", &C::grasp_mode, kGraspModes, GraspMode::kWeld,
            "weld: the object is welded to both hands at the contact pose; friction: the palms "
            "squeeze it and friction holds it");
@@ -258,7 +262,7 @@ ParamBinding<BoxCarryConfig> make_binding() {
          "RRILC forgetting factor lambda of the RLS (P3 eq 15)");
   b.real("rrilc.covariance_reset", &C::rrilc_covariance, 10.0, positive, "",
          "RRILC covariance reset to this times I each epoch (P3)");
-  b.include(&C::impedance, impedance_binding("impedance", {1000.0, 1000.0, 100.0, 80.0, 2.0}));
+  b.include(&C::impedance, impedance_binding("impedance", {1000.0, 1000.0, 100.0, 80.0, 2.0, 5.0}));
   b.include(&C::channel, channel_binding());
   b.real("goal.tilt_deg", &C::goal_tilt_deg, 1.0, positive, "deg",
          "goal: the object's tilt at the end of the carry, last epoch, is at most this");
@@ -667,6 +671,7 @@ class BoxCarryHooks final : public EpisodeHooks {
     grasps_[1] = worlds_.extra()[1];
     held_ = false;
     ever_held_ = false;
+    lost_ = false;
     released_ = false;
     max_tilt_deg_ = 0.0;
     squeeze_.clear();
@@ -707,13 +712,21 @@ class BoxCarryHooks final : public EpisodeHooks {
         released_ = true;
       }
     } else if (!released_ && t >= timeline_.closed_s) {
-      // Squeezed: held while both palms touch the object, until it is set down.
+      // Squeezed: held while both palms touch the object, until it is set down. Once the lift is
+      // done the object must be off the table (its bottom at least half the lift above the top):
+      // one that slipped out is lost for the epoch, and palms that touch it again on the table
+      // do not carry it.
       bool touching = true;
       for (int a = 0; a < 2; ++a) {
         touching =
             touching && w.contact_between(BodyRef(robot_, hand_link_[a]), box_).num_points > 0;
       }
-      held_ = touching && t < timeline_.lowered_s;
+      const bool on_table = object_bottom_z_m(w.body_pose(box_)) < table_top_z_m_ + 0.5 * c_.lift_m;
+      if (ever_held_ && c_.lift_m > 0.0 && t >= carry_from_s && t < timeline_.lowered_s &&
+          on_table) {
+        lost_ = true;
+      }
+      held_ = touching && !lost_ && t < timeline_.lowered_s;
       ever_held_ = ever_held_ || held_;
       if (t >= timeline_.lowered_s) released_ = true;
     }
@@ -776,6 +789,13 @@ class BoxCarryHooks final : public EpisodeHooks {
   std::vector<MetricSet> cycles(int windows) { return cycles_.take(windows); }
 
  private:
+  // The height of the object's bottom in W: the box's centre less half its height, the bowl's
+  // frame (at its foot).
+  double object_bottom_z_m(const Eigen::Isometry3d& X_WBox) const {
+    return X_WBox.translation().z() -
+           (c_.object == CarriedObject::kBox ? 0.5 * c_.box_height_m : 0.0);
+  }
+
   // This epoch's metrics: the box's centre should end at target_.
   void fill(MetricSet& m) {
     const Eigen::Vector3d& target = target_;
@@ -787,9 +807,8 @@ class BoxCarryHooks final : public EpisodeHooks {
     held_ = false;
     const Eigen::Isometry3d X_WBox = w.body_pose(box_);
     const double miss_m = (X_WBox.translation() - target).norm();
-    const double bottom_z_m =
-        X_WBox.translation().z() - (c_.object == CarriedObject::kBox ? 0.5 * c_.box_height_m : 0.0);
-    const bool dropped = miss_m > c_.goal_target_m || bottom_z_m < table_top_z_m - 0.02;
+    const double bottom_z_m = object_bottom_z_m(X_WBox);
+    const bool dropped = lost_ || miss_m > c_.goal_target_m || bottom_z_m < table_top_z_m - 0.02;
     m.set("tilt_deg", std::isnan(tilt_at_settled_) ? 90.0 : tilt_at_settled_);
     m.set("max_tilt_deg", max_tilt_deg_);
     m.set("height_diff_m", std::isnan(height_diff_at_settled_) ? 1.0 : height_diff_at_settled_);
@@ -822,6 +841,7 @@ class BoxCarryHooks final : public EpisodeHooks {
   GraspHandle grasps_[2];
   bool held_ = false;
   bool ever_held_ = false;
+  bool lost_ = false;  // friction grasp: the object slipped out after the lift
   bool released_ = false;
   int epoch_ = 0;
   int col_[2][10];
@@ -1181,8 +1201,10 @@ class BoxCarryTask final : public Task {
     SceneSpec spec;
     spec.world.step_s = c.world.physics_dt_s;
     spec.world.solver_iterations = c.world.solver_iterations;
+    ContactMaterial hands;
+    hands.friction = c.hand_friction;
     spec.robots.push_back(
-        {"armar", "robots/armar3/armar3.urdf", Eigen::Isometry3d::Identity(), true, {}});
+        {"armar", "robots/armar3/armar3.urdf", Eigen::Isometry3d::Identity(), true, hands});
     spec.sensors.push_back({"right_wrist", "armar", "right_hand"});
     spec.sensors.push_back({"left_wrist", "armar", "left_hand"});
     if (with_object) {

@@ -289,7 +289,7 @@ ParamBinding<CarpetCarryConfig> make_binding() {
          "m/N", "ILC learning gain L on the spring forces (P3 eq 9)");
   b.integer("ilc.delay_samples", &C::ilc_delay, 2, ParamRange::closed(0, 100),
             "ILC lead d in grid points of the error used for learning");
-  b.include(&C::impedance, impedance_binding("impedance", {1000.0, 1000.0, 100.0, 80.0, 2.0}));
+  b.include(&C::impedance, impedance_binding("impedance", {1000.0, 1000.0, 100.0, 80.0, 2.0, 5.0}));
   b.real("platform.stiffness_n_per_m", &C::platform_stiffness_n_per_m, 40000.0, positive, "N/m",
          "platform x and y servo stiffness");
   b.real("platform.damping_ns_per_m", &C::platform_damping_ns_per_m, 4000.0, positive, "N s/m",

@@ -129,6 +129,8 @@ class BulletArmsWorld final : public EpisodeWorld {
     std::vector<int> servo;  // robot dofs of ArmSpec::servo_dofs
   };
   void read_state(Robot& robot);
+  // The arms of robot slot `robot_slot` keep its current posture as their null-space reference.
+  void keep_posture(int robot_slot);
   void sum_torques(Robot& robot);
 
   Scene scene_;

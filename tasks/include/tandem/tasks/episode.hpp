@@ -80,7 +80,12 @@ struct ArmCommand {
   Eigen::Vector3d stiffness_nm_per_rad = Eigen::Vector3d::Constant(100.0);
   Eigen::Vector3d damping_ns_per_m = Eigen::Vector3d::Constant(60.0);
   Eigen::Vector3d damping_nms_per_rad = Eigen::Vector3d::Constant(6.0);
-  Eigen::VectorXd tau;  ///< kJointTorque: one torque per arm dof [N m | N].
+  /// kImpedance on a redundant Bullet arm: null-space posture stiffness [N m/rad per chain dof]
+  /// towards `q_nullspace`, or, when that is empty, towards the posture the arm's robot was set
+  /// to when its world was built; 0: none.
+  double nullspace_stiffness_nm_per_rad = 0.0;
+  Eigen::VectorXd q_nullspace;  ///< One entry per chain dof, in chain order; empty: see above.
+  Eigen::VectorXd tau;          ///< kJointTorque: one torque per arm dof [N m | N].
   /// Desired positions [rad | m] and velocities of the dofs the arm drives through its robot's
   /// joint servo (a Bullet arm's ArmSpec::servo_dofs, in that order); empty: unchanged.
   Eigen::VectorXd servo_q;

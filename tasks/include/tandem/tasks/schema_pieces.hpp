@@ -36,13 +36,16 @@ struct WorldConfig {
 ParamBinding<WorldConfig> world_binding(const WorldConfig& defaults, bool bullet);
 
 /// One arm's Cartesian impedance, `<prefix>.stiffness_n_per_m` (x, y), `..._z_n_per_m`,
-/// rotational stiffness and damping ratios (P3 IV-A: 1000/1000/500 N/m, 100 N m/rad).
+/// rotational stiffness and damping (P3 IV-A: 1000/1000/500 N/m, 100 N m/rad) and the
+/// null-space posture stiffness `<prefix>.nullspace_nm_per_rad`.
 struct ImpedanceConfig {
   double stiffness_xy_n_per_m = 1000.0;
   double stiffness_z_n_per_m = 500.0;
   double stiffness_nm_per_rad = 100.0;
   double damping_ns_per_m = 60.0;
   double damping_nms_per_rad = 6.0;
+  /// Null-space posture stiffness of a redundant arm towards its start posture (0: none).
+  double nullspace_nm_per_rad = 0.0;
 
   /// Writes the gains into a command.
   void apply(ArmCommand& command) const;
