@@ -53,9 +53,9 @@ std::string describe(const RunOutcome& o) {
 
 // Every epoch runs in a freshly built world, so an uncoupled controller, which learns nothing,
 // repeats its first epoch exactly; the demonstrations' 16 cm height offset tilts the box by more
-// than 5 degrees at the end of the carry (measured 6.84: the welds and the wrists' rotational
+// than 5 degrees at the end of the carry (measured 6.68: the welds and the wrists' rotational
 // stiffness take part of the offset), and their 2 cm distance offset strains it (the wrists read
-// the hands pulling it apart, a negative squeeze; measured -20.5 N).
+// the hands pulling it apart, a negative squeeze; measured -14.1 N).
 TEST(BoxCarry, UncoupledArmsEndWithTheBoxTilted) {
   const RunOutcome& o = default_run("uncoupled");
   ASSERT_EQ(o.result.cycles.size(), 8U);
@@ -74,7 +74,7 @@ TEST(BoxCarry, UncoupledArmsEndWithTheBoxTilted) {
 // ILC's first trial has nothing learned yet: it is the spring feedback alone, bit for bit. The
 // feedback takes part of the tilt away but misses the goal; ILC reaches 1 degree within the 8
 // epochs (measured: epoch 4), and after the second epoch the final tilt never climbs back above
-// the second epoch's (measured 2.58, 1.40, 0.78, 0.48, 0.27, 0.24, 0.18 from epoch 2).
+// the second epoch's (measured 2.37, 1.44, 0.83, 0.48, 0.36, 0.25, 0.18 from epoch 2).
 TEST(BoxCarry, IlcLevelsTheBoxWithinEightEpochsAndFeedbackAloneDoesNot) {
   const RunOutcome& uncoupled = default_run("uncoupled");
   const RunOutcome& fb = default_run("fb");
@@ -193,8 +193,8 @@ TEST(BoxCarry, AFrictionGraspThatSlipsOutIsReportedDropped) {
 }
 
 // The salad bowl (meshes/bowl.obj, 1 kg, held at its rim) tilts uncoupled as the box does
-// (measured 8.4 degrees), and ILC levels it within the 8 epochs (measured: epoch 6, tilts 6.46,
-// 4.61, 3.21, 2.10, 1.30, 0.88, 0.70, 0.38) without the final tilt growing back above the second
+// (measured 7.33 degrees), and ILC levels it within the 8 epochs (measured: epoch 6, tilts 6.06,
+// 4.56, 3.18, 2.19, 1.31, 0.88, 0.47, 0.54) without the final tilt growing back above the second
 // epoch's or dropping it.
 const RunOutcome& bowl_run(const std::string& controller) {
   static std::map<std::string, RunOutcome> runs;
@@ -216,8 +216,8 @@ TEST(BoxCarry, TheBowlTiltsUncoupledAndIlcLevelsIt) {
   EXPECT_EQ(ilc.result.metrics.get("box_dropped_any_epoch"), 0.0);
 }
 
-// On the bowl too RRILC levels first (measured: epoch 3 against ILC's 6; tilts 5.24, 1.73, 0.49,
-// 0.35, 0.18, 0.50, 0.51, 0.71) and stays level: no epoch after it converged is above 1 degree.
+// On the bowl too RRILC levels first (measured: epoch 3 against ILC's 6; tilts 5.32, 1.62, 0.39,
+// 0.39, 0.57, 0.59, 0.54, 0.69) and stays level: no epoch after it converged is above 1 degree.
 // Without the arms' null-space posture term (impedance.nullspace_nm_per_rad = 0) it drifted
 // back to 2.65 degrees by epoch 8, the elbows wandering towards their limits.
 TEST(BoxCarry, OnTheBowlRrilcLevelsBeforeIlcAndStaysLevel) {

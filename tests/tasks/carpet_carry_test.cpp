@@ -7,6 +7,7 @@
 
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tandem/core/input_error.hpp"
@@ -91,7 +92,7 @@ TEST(CarpetCarry, IlcPlacesTheCarpetWithinGoalAndNeverTouchesTheFloor) {
 
 // Uncoupled, the second robot's demonstration holds its end 12 cm closer and 8 cm higher during
 // the carry: the hands' distance misses the springs' rest by more than 3 times what the springs'
-// feedback leaves (measured 0.122 m against 0.034 m, 3.6 times), and the uncoupled run misses the
+// feedback leaves (measured 0.108 m against 0.031 m, 3.45 times), and the uncoupled run misses the
 // distance goal while the coupled one meets it.
 TEST(CarpetCarry, UncoupledHasThreeTimesTheDistanceErrorOfFeedback) {
   const RunOutcome& uncoupled = one_epoch("uncoupled");
@@ -138,7 +139,7 @@ TEST(CarpetCarry, BarsOutOfTheHandsReachEndFailedNamingTheGrasp) {
 
 // object=table: the two robots carry the 15 kg table (meshes/table.obj) from where it stands to
 // its target pose on the floor. With ILC every epoch sets it within the goal's 3 cm and 3 degrees
-// and standing (measured, seed 1: 0.99, 0.89, 2.43, 2.69 cm; 2.5, 2.3, 0.80, 0.80 degrees; the
+// and standing (measured, seed 1: 1.4, 1.6, 1.2, 2.4 cm; 1.97, 2.54, 0.91, 0.95 degrees; the
 // learned height coupling moves the placement by up to 2 cm, so the margin is thinnest there).
 TEST(CarpetCarry, IlcSetsTheTableAtItsTargetPose) {
   const RunOutcome o = run_carpet("ilc", {{"object", "table"}, {"epochs", "4"}});
@@ -184,9 +185,9 @@ std::string describe_human(const RunOutcome& o) {
 // partner=human: a simulated person holds the second end (0.3 s late, carrying in 3.6 s instead
 // of the robot's 4 s, 2 mm of tremor); the robot hears nothing and yields to its wrist's
 // interaction force by admittance, learning it over epochs. The interaction force falls (measured
-// 8.52, 5.50, 5.08, 4.04 N: the tremor and the carpet's real tension, which its planned sag does
+// 8.3, 5.4, 4.9, 4.1 N: the tremor and the carpet's real tension, which its planned sag does
 // not give exactly, are what is left) and every epoch places the carpet within the 5 cm goal
-// (measured 3.6 to 4.1 cm: the learned offset holds the carpet tauter than planned).
+// (measured 3.5 to 3.9 cm: the learned offset holds the carpet tauter than planned).
 TEST(CarpetCarry, WithAPersonTheInteractionForceFallsAndTheCarpetIsPlaced) {
   const RunOutcome o = run_carpet("ilc", {{"partner", "human"}, {"epochs", "4"}});
   ASSERT_EQ(o.result.cycles.size(), 4U) << describe_human(o);
@@ -205,18 +206,47 @@ TEST(CarpetCarry, WithAPersonTheInteractionForceFallsAndTheCarpetIsPlaced) {
   }
 }
 
-// The table with a person: set within the 5 cm goal in every epoch (measured 1.4 to 2.1 cm, within
-// 1.6 degrees). Its interaction force does not fall (measured 13.5, 18.8, 19.1, 17.7 N): the
-// rigid table passes the person's lag straight to the wrist, and the learned offset does not
-// undo it yet (README).
-TEST(CarpetCarry, WithAPersonTheTableIsSetWithinFiveCentimetres) {
-  const RunOutcome o =
-      run_carpet("ilc", {{"partner", "human"}, {"object", "table"}, {"epochs", "4"}});
-  EXPECT_TRUE(o.result.status.is_ok()) << describe_human(o);
-  for (const MetricSet& m : o.result.cycles) {
-    EXPECT_LE(m.get("placement_error_m"), 0.05) << describe_human(o);
-    EXPECT_LE(m.get("placement_yaw_error_deg"), 3.0) << describe_human(o);
-    EXPECT_GT(m.get("min_clearance_m"), 0.05) << describe_human(o);
+// The table with a person: set within the 5 cm goal in every epoch (measured 1.2 to 1.8 cm, within
+// 1.9 degrees), and the interaction force falls over the epochs (measured 27.3, 25.7, 23.9, 15.9
+// N); so it does with the person 0.6 s late (25.3, 17.0, 11.8, 8.4 N) and with a 10 kg table
+// (16.0, 13.8, 10.4, 7.8 N). Before the arms had their null-space posture term the elbows
+// wandered into their limits and the force did not fall (13.5 to 17.7 N).
+TEST(CarpetCarry, WithAPersonTheTableIsSetAndTheInteractionForceFalls) {
+  for (const auto& [name, value] : std::vector<std::pair<std::string, std::string>>{
+           {"human.delay_s", "0.3"}, {"human.delay_s", "0.6"}, {"table.mass_kg", "10"}}) {
+    const RunOutcome o = run_carpet(
+        "ilc", {{"partner", "human"}, {"object", "table"}, {"epochs", "4"}, {name, value}});
+    EXPECT_TRUE(o.result.status.is_ok()) << name << " " << value << ": " << describe_human(o);
+    for (std::size_t e = 0; e < o.result.cycles.size(); ++e) {
+      const MetricSet& m = o.result.cycles[e];
+      EXPECT_LE(m.get("placement_error_m"), 0.05)
+          << name << " " << value << ": " << describe_human(o);
+      EXPECT_LE(m.get("placement_yaw_error_deg"), 3.0) << describe_human(o);
+      EXPECT_GT(m.get("min_clearance_m"), 0.05) << describe_human(o);
+      if (e > 0) {
+        EXPECT_LT(m.get("interaction_force_rms_n"),
+                  o.result.cycles[e - 1].get("interaction_force_rms_n"))
+            << name << " " << value << ": " << describe_human(o);
+      }
+    }
+  }
+}
+
+// The table's mass, 5 to 25 kg, with a robot partner: every epoch sets it within 3 cm and 3
+// degrees (measured at 5 / 10 / 25 kg: at most 0.4 / 1.2 / 1.9 cm and 0.94 / 2.05 / 0.50
+// degrees). Where it stops: at 30 kg the first epochs miss by 4.1 and 4.7 cm, and from 20 kg on
+// the arms no longer lift the table's legs off the floor (`min_clearance_m` about 0: it is
+// dragged), which no goal checks yet (README).
+TEST(CarpetCarry, IlcSetsTheTableForMassesFromFiveToTwentyFiveKilograms) {
+  for (const char* mass : {"5", "10", "25"}) {
+    const RunOutcome o =
+        run_carpet("ilc", {{"object", "table"}, {"epochs", "4"}, {"table.mass_kg", mass}});
+    EXPECT_TRUE(o.result.status.is_ok()) << mass << " kg: " << o.result.status.to_string();
+    for (const MetricSet& m : o.result.cycles) {
+      EXPECT_LE(m.get("placement_error_m"), 0.03) << mass << " kg";
+      EXPECT_LE(m.get("placement_yaw_error_deg"), 3.0) << mass << " kg";
+      EXPECT_LE(m.get("table_tilt_deg"), 0.1) << mass << " kg";
+    }
   }
 }
 
