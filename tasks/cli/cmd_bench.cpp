@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <chrono>
 #include <cmath>
@@ -166,13 +167,23 @@ Json stats_json(const SampleStats& s) {
 
 double json_number(const Json& j) { return j.is_number() ? j.get<double>() : std::nan(""); }
 
+// The shares of wall time that bench.json and bench.md report, from each run's metrics.json
+// timing (the last: its sensing, task and recording shares together): key and the row's label in
+// bench.md.
+const std::array<std::pair<const char*, const char*>, 3> kTimingShares{{
+    {"physics_share", "physics share of wall time"},
+    {"control_share", "control share of wall time"},
+    {"sensing_recording_share", "sensing, task and recording share of wall time"},
+}};
+
 // Per task: metric samples per controller in the order the metrics came.
 struct TaskResults {
   std::vector<std::string> metric_names;
   MetricSamples samples;
-  std::map<std::string, std::vector<double>> rtf;            // per controller
-  std::map<std::string, std::vector<double>> physics_share;  // per controller
-  std::map<std::string, std::pair<int, int>> ok;             // ok runs, runs
+  std::map<std::string, std::vector<double>> rtf;  // per controller
+  // Per share of wall time (kTimingShares), per controller.
+  std::map<std::string, std::map<std::string, std::vector<double>>> shares;
+  std::map<std::string, std::pair<int, int>> ok;  // ok runs, runs
 };
 
 TaskResults collect(const TaskPlan& plan, std::size_t index, const std::vector<RunJob>& runs) {
@@ -201,7 +212,11 @@ TaskResults collect(const TaskPlan& plan, std::size_t index, const std::vector<R
       if (job.task_index != index || job.controller != controller) continue;
       const Json& timing = job.metrics_json["timing"];
       r.rtf[controller].push_back(json_number(timing["real_time_factor"]));
-      r.physics_share[controller].push_back(json_number(timing["physics_share"]));
+      r.shares["physics_share"][controller].push_back(json_number(timing["physics_share"]));
+      r.shares["control_share"][controller].push_back(json_number(timing["control_share"]));
+      r.shares["sensing_recording_share"][controller].push_back(
+          json_number(timing["sensing_share"]) + json_number(timing["task_share"]) +
+          json_number(timing["recording_share"]));
       ++ok.second;
       if (job.metrics_json["status"] == "ok") ++ok.first;
     }
@@ -425,8 +440,11 @@ void add_bench_commands(CLI::App& app, int& exit_code) {
       Json timing = Json::object();
       for (const auto& controller : task.controllers) {
         timing[controller] =
-            Json{{"real_time_factor", stats_json(sample_stats(results.rtf.at(controller)))},
-                 {"physics_share", stats_json(sample_stats(results.physics_share.at(controller)))}};
+            Json{{"real_time_factor", stats_json(sample_stats(results.rtf.at(controller)))}};
+        for (const auto& [key, label] : kTimingShares) {
+          (void)label;
+          timing[controller][key] = stats_json(sample_stats(results.shares.at(key).at(controller)));
+        }
       }
       tj["timing"] = std::move(timing);
 
@@ -468,17 +486,18 @@ void add_bench_commands(CLI::App& app, int& exit_code) {
         }
         md += md_row(row);
       }
-      for (const auto* which : {"real-time factor", "physics share of wall time"}) {
-        std::vector<std::string> row{which, ""};
-        for (const auto& c : task.controllers) {
-          const auto& values = std::string(which) == "real-time factor"
-                                   ? results.rtf.at(c)
-                                   : results.physics_share.at(c);
-          row.push_back(stats_cell(sample_stats(values)));
-          if (!baseline.is_null()) row.push_back("");
-        }
-        md += md_row(row);
-      }
+      const auto timing_row =
+          [&](const std::string& label,
+              const std::map<std::string, std::vector<double>>& per_controller) {
+            std::vector<std::string> row{label, ""};
+            for (const auto& c : task.controllers) {
+              row.push_back(stats_cell(sample_stats(per_controller.at(c))));
+              if (!baseline.is_null()) row.push_back("");
+            }
+            md += md_row(row);
+          };
+      timing_row("real-time factor", results.rtf);
+      for (const auto& [key, label] : kTimingShares) timing_row(label, results.shares.at(key));
 
       // The claims.
       Json claims = Json::array();

@@ -116,7 +116,12 @@ EpisodeStats run_episode(const EpisodeClock& clock, EpisodeWorld& world,
   std::int64_t until_progress = 0;
   const double window_ticks_d = static_cast<double>(window_ticks);
   const auto loop_start = std::chrono::steady_clock::now();
+  using Clock = std::chrono::steady_clock;
+  const auto seconds_since = [](Clock::time_point from, Clock::time_point to) {
+    return std::chrono::duration<double>(to - from).count();
+  };
   for (std::int64_t tick = 0; tick < clock.ticks; ++tick) {
+    const auto sensing_start = Clock::now();
     const double t = static_cast<double>(tick) * dt_s;
     const double phase = static_cast<double>(tick_in_window) / window_ticks_d;
     for (std::size_t i = 0; i < n; ++i) {
@@ -128,6 +133,8 @@ EpisodeStats run_episode(const EpisodeClock& clock, EpisodeWorld& world,
       o.window_phase = phase;
       world.observe(static_cast<int>(i), o);
     }
+    const auto control_start = Clock::now();
+    stats.sensing_wall_s += seconds_since(sensing_start, control_start);
     for (std::size_t i = 0; i < n; ++i) {
       const int listener = listener_of[i];
       if (listener < 0) continue;
@@ -142,28 +149,36 @@ EpisodeStats run_episode(const EpisodeClock& clock, EpisodeWorld& world,
       controllers[i]->step(observations[i], peer, commands[i]);
       world.command(static_cast<int>(i), commands[i]);
     }
+    const auto task_start = Clock::now();
+    stats.control_wall_s += seconds_since(control_start, task_start);
     const bool recording = trace.begin_row(t);
     stats.control_ticks = tick + 1;
     Status status = hooks.after_tick(observations[0], recording);
+    stats.task_wall_s += seconds_since(task_start, Clock::now());
     if (!status.is_ok()) {
       stats.status = std::move(status);
       break;
     }
     for (int s = 0; s < clock.steps_per_tick; ++s) {
-      const auto physics_start = std::chrono::steady_clock::now();
+      const auto physics_start = Clock::now();
       world.step();
-      stats.physics_wall_s +=
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - physics_start).count();
+      const auto physics_end = Clock::now();
+      stats.physics_wall_s += seconds_since(physics_start, physics_end);
       ++stats.physics_steps;
       if (!world.status().is_ok()) break;
-      if (recorder) recorder->maybe_capture(*bullet, bullet_offset_s + bullet->time_s());
+      if (recorder) {
+        recorder->maybe_capture(*bullet, bullet_offset_s + bullet->time_s());
+        stats.recording_wall_s += seconds_since(physics_end, Clock::now());
+      }
     }
     if (!world.status().is_ok()) {
       stats.status = world.status();
       break;
     }
     if (++tick_in_window == window_ticks) {
+      const auto window_start = Clock::now();
       hooks.end_window(window);
+      stats.task_wall_s += seconds_since(window_start, Clock::now());
       // A task may step a new world in the next window (one per epoch): the recording goes on
       // with it, on the episode's clock.
       const World* next = world.bullet_world();
@@ -184,8 +199,7 @@ EpisodeStats run_episode(const EpisodeClock& clock, EpisodeWorld& world,
     }
     if (hooks.finished()) break;
   }
-  stats.loop_wall_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
+  stats.loop_wall_s = seconds_since(loop_start, Clock::now());
   if (context.progress) context.progress(1.0);
   if (recorder && context.recording_json != nullptr) {
     *context.recording_json = recorder->to_json(*bullet, bullet_offset_s);

@@ -179,10 +179,16 @@ std::string metrics_json(const TaskDescription& task, std::string_view controlle
                      {"control_ticks", result.control_ticks}};
   // Bullet physics steps only where Bullet ran; an analytic plant reports its own steps.
   timing[result.plant == Plant::kBullet ? "physics_steps" : "plant_steps"] = result.physics_steps;
-  // The share of the run's wall time spent in the physics steps (the rest: sensing, control,
-  // hooks, trace and recording).
-  timing["physics_share"] =
-      outcome.wall_time_s > 0.0 ? result.physics_wall_s / outcome.wall_time_s : 0.0;
+  // The shares of the run's wall time spent in the episode loop's parts (EpisodeStats); the rest
+  // is the task's set-up before the loop and its metrics after it.
+  const auto share = [&](double part_s) {
+    return outcome.wall_time_s > 0.0 ? part_s / outcome.wall_time_s : 0.0;
+  };
+  timing["physics_share"] = share(result.physics_wall_s);
+  timing["sensing_share"] = share(result.sensing_wall_s);
+  timing["control_share"] = share(result.control_wall_s);
+  timing["task_share"] = share(result.task_wall_s);
+  timing["recording_share"] = share(result.recording_wall_s);
   timing["trace_rows"] = outcome.trace.rows();
   timing["trace_every"] = outcome.trace.decimation();
   root["timing"] = std::move(timing);

@@ -50,6 +50,10 @@ void TaskResult::take(const EpisodeStats& stats) {
   control_ticks = stats.control_ticks;
   physics_steps = stats.physics_steps;
   physics_wall_s = stats.physics_wall_s;
+  sensing_wall_s = stats.sensing_wall_s;
+  control_wall_s = stats.control_wall_s;
+  task_wall_s = stats.task_wall_s;
+  recording_wall_s = stats.recording_wall_s;
   loop_wall_s = stats.loop_wall_s;
 }
 

@@ -56,6 +56,21 @@ TEST_F(CmdRunTest, ABulletTaskRunsFromAnyFolderAndSaysSo) {
   EXPECT_EQ(json["plant"], "bullet");
   EXPECT_EQ(json["status"], "ok");
   EXPECT_GT(json["timing"]["physics_steps"].get<double>(), 0.0);
+  // The shares of wall time of the loop's parts: each in [0, 1], together at most the whole, and
+  // physics, sensing and control each took some time (the recording none: not recorded).
+  double sum = 0.0;
+  for (const char* share :
+       {"physics_share", "sensing_share", "control_share", "task_share", "recording_share"}) {
+    const double value = json["timing"][share].get<double>();
+    EXPECT_GE(value, 0.0) << share;
+    EXPECT_LE(value, 1.0) << share;
+    sum += value;
+  }
+  EXPECT_LE(sum, 1.0);
+  for (const char* share : {"physics_share", "sensing_share", "control_share"}) {
+    EXPECT_GT(json["timing"][share].get<double>(), 0.0) << share;
+  }
+  EXPECT_EQ(json["timing"]["recording_share"].get<double>(), 0.0);
 }
 
 // A data folder without robots: exit 2, a message naming the asset and what chose the folder,

@@ -179,9 +179,16 @@ struct EpisodeStats {
   std::int64_t physics_steps = 0;
   int windows = 0;  ///< Windows completed.
   double sim_time_s = 0.0;
-  /// Wall-clock time spent in the world's physics steps (EpisodeWorld::step) [s]: the rest of
-  /// the loop's time is sensing, control, hooks and recording. The one wall-clock figure here.
+  /// Wall-clock time of the loop's parts [s], the only wall-clock figures here: the world's
+  /// physics steps (EpisodeWorld::step), sensing (EpisodeWorld::observe), control (the
+  /// controllers' messages and steps and EpisodeWorld::command, which turns a command into
+  /// torques), the task's hooks (after_tick, end_window: metrics and trace rows) and the scene
+  /// recording. The loop's bookkeeping and the channels make up the rest of loop_wall_s.
   double physics_wall_s = 0.0;
+  double sensing_wall_s = 0.0;
+  double control_wall_s = 0.0;
+  double task_wall_s = 0.0;
+  double recording_wall_s = 0.0;
   /// Wall-clock time of the whole loop [s] (without what the task did before and after it).
   double loop_wall_s = 0.0;
 };

@@ -39,6 +39,10 @@ struct TaskResult {
   std::int64_t control_ticks = 0;  ///< Control ticks run.
   std::int64_t physics_steps = 0;  ///< Physics (or plant) integration steps taken.
   double physics_wall_s = 0.0;     ///< Wall-clock time in those steps [s].
+  double sensing_wall_s = 0.0;     ///< ... in sensing (EpisodeStats) [s].
+  double control_wall_s = 0.0;     ///< ... in the controllers and their commands [s].
+  double task_wall_s = 0.0;        ///< ... in the task's hooks: metrics and trace [s].
+  double recording_wall_s = 0.0;   ///< ... in the scene recording [s].
   double loop_wall_s = 0.0;        ///< Wall-clock time of the episode loop [s].
 
   /// Copies status, counts and time from the episode loop.
