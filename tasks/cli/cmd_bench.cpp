@@ -47,6 +47,7 @@ struct BenchOptions {
   std::vector<std::string> sets;
   std::string out = "out/bench";
   std::string baseline;
+  bool record = false;
   bool quiet = false;
 };
 
@@ -56,6 +57,7 @@ struct TaskPlan {
   ClaimsFile claims;
   std::vector<std::string> set_args;  // `--set name=value` for every worker of the task
   int seeds = 3;
+  bool record = false;  // `--record`: each run's recording.json beside its trace.csv
 };
 
 // One run: a worker process's job and, once it finished, its metrics.json.
@@ -86,6 +88,7 @@ pid_t spawn(const fs::path& self, const TaskPlan& plan, const RunJob& job) {
       self.string(),    "run",    plan.task->name,          "--controller",
       job.controller,   "--seed", std::to_string(job.seed), "--out",
       job.dir.string(), "--quiet"};
+  if (plan.record) args.emplace_back("--record");
   for (const auto& set : plan.set_args) {
     args.push_back("--set");
     args.push_back(set);
@@ -278,6 +281,9 @@ void add_bench_commands(CLI::App& app, int& exit_code) {
   bench->add_option("--baseline", o->baseline,
                     "An earlier bench.json: adds a change column, marks changes outside the "
                     "baseline's 95 % interval");
+  bench->add_flag("--record", o->record,
+                  "Record each run's Bullet scene into its folder's recording.json (results are "
+                  "the same without it)");
   bench->add_flag("--quiet", o->quiet, "No progress line and no tables on stdout");
   bench->callback([o, bench, &exit_code]() {
     const bool seeds_given = bench->count("--seeds") > 0;
@@ -333,6 +339,7 @@ void add_bench_commands(CLI::App& app, int& exit_code) {
       resolve_params(*plan.task, overrides);  // an unknown or bad --set names it: exit 2
       for (const auto& ov : overrides) plan.set_args.push_back(ov.name + "=" + text_of(ov));
       plan.seeds = seed_count;
+      plan.record = o->record;
       if (o->quick && !seeds_given && plan.claims.quick_seeds > 0) {
         plan.seeds = plan.claims.quick_seeds;
       }

@@ -1,5 +1,6 @@
 // `tandem bench` as a user runs it: both reports, claims checked (exit 1 naming a false one),
-// the same metrics for any number of worker processes, exit 2 for bad input; and `compare`'s
+// the same metrics for any number of worker processes and with or without --record (which adds
+// each run's recording.json), exit 2 for bad input; and `compare`'s
 // Welch interval against a hand computation from its own runs.
 #include <gtest/gtest.h>
 
@@ -77,6 +78,38 @@ TEST_F(CmdBenchTest, OneOrTwoWorkersGiveIdenticalMetrics) {
   EXPECT_EQ(metrics_of(a), metrics_of(b));
   EXPECT_EQ(slurp(dir_ / "j1" / "runs" / "moving-contact" / "fb+ff" / "seed-2" / "trace.csv"),
             slurp(dir_ / "j2" / "runs" / "moving-contact" / "fb+ff" / "seed-2" / "trace.csv"));
+}
+
+// Every run's metrics.json without its timing.
+nlohmann::json untimed(const fs::path& metrics_json) {
+  auto json = nlohmann::json::parse(slurp(metrics_json));
+  json.erase("timing");
+  return json;
+}
+
+// --record puts each run's recording.json beside its trace.csv and changes no result: the same
+// metrics, traces and bench summary as a bench without it, here also with another --jobs.
+TEST_F(CmdBenchTest, RecordWritesEachRunsSceneAndChangesNoResult) {
+  ASSERT_EQ(run("bench lwr-pair --seeds 2 --jobs 1 --out plain --quiet").status, 0);
+  const Result r = run("bench lwr-pair --seeds 2 --jobs 2 --record --out rec --quiet");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto a = nlohmann::json::parse(slurp(dir_ / "plain" / "bench.json"));
+  const auto b = nlohmann::json::parse(slurp(dir_ / "rec" / "bench.json"));
+  EXPECT_EQ(metrics_of(a), metrics_of(b));
+  ASSERT_EQ(b["tasks"][0]["runs"].size(), 4U);  // 2 controllers x 2 seeds
+  for (const auto& run : b["tasks"][0]["runs"]) {
+    const fs::path folder = fs::path("runs") / "lwr-pair" / run["controller"].get<std::string>() /
+                            ("seed-" + std::to_string(run["seed"].get<int>()));
+    const std::string recording = slurp(dir_ / "rec" / folder / "recording.json");
+    EXPECT_NE(recording.find("tandem-recording"), std::string::npos) << folder;
+    EXPECT_FALSE(fs::exists(dir_ / "plain" / folder / "recording.json")) << folder;
+    EXPECT_EQ(slurp(dir_ / "plain" / folder / "trace.csv"),
+              slurp(dir_ / "rec" / folder / "trace.csv"))
+        << folder;
+    EXPECT_EQ(untimed(dir_ / "plain" / folder / "metrics.json"),
+              untimed(dir_ / "rec" / folder / "metrics.json"))
+        << folder;
+  }
 }
 
 TEST_F(CmdBenchTest, ABaselineAddsAChangeColumn) {
