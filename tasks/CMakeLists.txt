@@ -81,7 +81,8 @@ find_program(TANDEM_NPM npm REQUIRED)
 set(tandem_report_dir ${PROJECT_SOURCE_DIR}/report)
 set(tandem_report_bundle ${CMAKE_BINARY_DIR}/report/tandem-report.js)
 set(tandem_report_sources)
-foreach(file dom.js format.js main.js plots.js replay.js stats.js style.css)
+foreach(file bench.js controllers.js dom.js format.js main.js plots.js replay.js stats.js style.css
+             views.js)
   list(APPEND tandem_report_sources ${tandem_report_dir}/src/${file})
 endforeach()
 add_custom_command(

@@ -144,6 +144,14 @@ if(TARGET tandem)
                    $<TARGET_FILE:tandem> ${CMAKE_BINARY_DIR}/test-output/report/compare_moving_contact
                    moving-contact fb,fb+ff --seeds 2 --set duration_s=6 --set goal.force_rms_n=4)
   set_tests_properties(report.compare_moving_contact PROPERTIES LABELS report TIMEOUT 180)
+  # A bench of two plant tasks with learning curves; a softer environment (2000 N/m, both tasks'
+  # parameter) makes two force-adapt claims fail, so that the page shows held and failed ones.
+  add_test(NAME report.bench_plant_tasks
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/report/run_bench_browser_test.sh
+                   $<TARGET_FILE:tandem> ${CMAKE_BINARY_DIR}/test-output/report/bench_plant_tasks
+                   moving-contact force-adapt --seeds 2 --jobs 2
+                   --set env.stiffness_n_per_m=2000)
+  set_tests_properties(report.bench_plant_tasks PROPERTIES LABELS report TIMEOUT 180)
 endif()
 
 # bench: the performance gate (scripts/perf-gate.sh) on one driver under valgrind.

@@ -2,10 +2,13 @@
 import uplotCss from 'uplot/dist/uPlot.min.css';
 import appCss from './style.css';
 import { el, section, keyValueTable } from './dom.js';
-import { formatNumber, formatValue, parseNumber, statusClass, unitOf } from './format.js';
+import { formatNumber, formatValue, parseNumber, unitOf } from './format.js';
 import { PlotRegistry, learningCurves, traceSection } from './plots.js';
 import { meanInterval } from './stats.js';
 import { Replay, kClearColor } from './replay.js';
+import { header, nav } from './views.js';
+import { controllerMetricsTable, keyNames, meanCycleCurves, runsTable } from './controllers.js';
+import { renderBench } from './bench.js';
 
 const consoleErrors = [];
 window.addEventListener('error', (e) => consoleErrors.push(String(e.message ?? e)));
@@ -17,28 +20,6 @@ function injectStyles() {
   document.head.append(style);
 }
 
-function statusBadge(status) {
-  const s = String(status ?? 'unknown');
-  const cls = statusClass(s);
-  const colon = s.indexOf(':');
-  const head = colon >= 0 ? s.slice(0, colon) : s;
-  const detail = colon >= 0 ? s.slice(colon + 1).trim() : '';
-  return [el('span', { class: `tr-badge ${cls}`, 'data-status': s, text: head }),
-    detail ? el('span', { class: 'tr-status-detail', text: detail }) : null];
-}
-
-function header(title, facts, status) {
-  return el('header', { class: 'tr-header' },
-    el('h1', {}, el('span', { class: 'tr-brand', text: 'tandem · ' }), title),
-    status !== undefined ? statusBadge(status) : null,
-    el('ul', { class: 'tr-facts' }, facts.filter(([, v]) => v !== undefined && v !== null)
-      .map(([k, v]) => el('li', {}, `${k} `, el('b', { text: formatValue(v) })))));
-}
-
-function nav(links) {
-  return el('nav', { class: 'tr-nav' }, links.map(([id, text]) => el('a', { href: `#${id}`, text })));
-}
-
 /** The metrics table's values as a reader sees them. */
 function readMetricsTable(root) {
   const out = {};
@@ -47,6 +28,36 @@ function readMetricsTable(root) {
     out[td.getAttribute('data-name')] = parseNumber(td.firstChild ? td.firstChild.textContent : '');
   }
   return out;
+}
+
+/** '[low, high]' after a mean (a bench table's cell), read back as [low, high]. */
+function parseInterval(text) {
+  const m = /^\s*\[(.*),(.*)\]\s*$/.exec(text ?? '');
+  return m ? [parseNumber(m[1]), parseNumber(m[2])] : null;
+}
+
+/** Metric name -> [low, high] of the metrics tables' cells that show an interval. */
+function readIntervals(root) {
+  const out = {};
+  for (const td of root.querySelectorAll('table.tr-metrics td[data-name]')) {
+    const span = td.querySelector('.tr-ci');
+    if (span) out[td.getAttribute('data-name')] = parseInterval(span.textContent);
+  }
+  return out;
+}
+
+/** The claims tables as a reader sees them: one entry per row. */
+function readClaimsTable(root) {
+  return [...root.querySelectorAll('table.tr-claims tbody tr')].map((tr) => {
+    const cell = (k) => tr.querySelector(`[data-col="${k}"]`);
+    const mean = cell('mean');
+    const ci = mean?.querySelector('.tr-ci');
+    return { task: tr.getAttribute('data-task'), claim: cell('claim')?.textContent ?? '',
+      mean: parseNumber(mean?.firstChild ? mean.firstChild.textContent : ''),
+      interval: ci ? parseInterval(ci.textContent) : null,
+      bound: parseNumber(cell('bound')?.textContent ?? ''),
+      verdict: cell('verdict')?.querySelector('.tr-badge')?.textContent ?? '' };
+  });
 }
 
 function renderRun(app, data, api, registry) {
@@ -142,54 +153,26 @@ function renderCompare(app, data, api, registry) {
       ['runs', listed.length]]));
   app.append(nav([['metrics', 'Metrics'], ['status', 'Runs'], ['cycles', 'Learning curves'], ['traces', 'Traces']]));
 
-  const names = [];
-  for (const r of listed) for (const k of Object.keys(r.metrics ?? {})) if (!names.includes(k)) names.push(k);
+  const names = keyNames(listed.map((r) => r.metrics));
   const anyMulti = controllers.some((c) => listed.filter((r) => r.controller === c).length > 1);
-  const table = el('table', { class: 'tr-table tr-metrics tr-compare' },
-    el('thead', {}, el('tr', {}, el('th', { text: 'metric' }), controllers.map((c) => el('th', { class: 'num', text: c })))));
-  const body = el('tbody');
-  for (const name of names) {
-    const row = el('tr', {}, el('th', { scope: 'row', text: name }));
-    for (const c of controllers) {
-      const values = listed.filter((r) => r.controller === c).map((r) => r.metrics?.[name]);
-      const { n, mean, half } = meanInterval(values);
-      const cell = el('td', { class: 'num', 'data-name': `${c}/${name}`, 'data-n': n });
-      if (n <= 1) cell.append(formatNumber(mean));
-      else cell.append(formatNumber(mean), el('span', { class: 'tr-pm', text: ` ± ${formatNumber(Number(half.toPrecision(3)))}` }));
-      row.append(cell);
-    }
-    body.append(row);
-  }
-  table.append(body);
+  const table = controllerMetricsTable(names, controllers, (c, name) => {
+    const { n, mean, half } = meanInterval(listed.filter((r) => r.controller === c).map((r) => r.metrics?.[name]));
+    return { n, mean, extra: n <= 1 ? null
+      : el('span', { class: 'tr-pm', text: ` ± ${formatNumber(Number(half.toPrecision(3)))}` }) };
+  });
   app.append(section('Metrics', 'metrics', table, el('p', { class: 'tr-note', text: anyMulti
     ? 'Mean over seeds ± half-width of the 95 % Student-t interval; non-finite values are left out.'
     : 'One seed per controller: the values of the runs.' })));
 
-  const statusTable = el('table', { class: 'tr-table' },
-    el('thead', {}, el('tr', {}, ['controller', 'seed', 'status'].map((h) => el('th', { text: h })))),
-    el('tbody', {}, listed.map((r) => el('tr', {}, el('td', { text: r.controller }),
-      el('td', { class: 'num', text: formatValue(r.seed) }), el('td', {}, statusBadge(r.status))))));
-  const runsSection = section('Runs', 'status', statusTable);
+  const runsSection = section('Runs', 'status', runsTable(listed));
   if (summary.summary !== undefined) {
     runsSection.append(el('details', { class: 'tr-details' }, el('summary', { text: 'Summary as written by tandem compare' }),
       el('pre', { text: JSON.stringify(summary.summary, null, 2) })));
   }
   app.append(runsSection);
 
-  const curves = [];
-  for (const c of controllers) {
-    const own = runs.filter((r) => r.controller === c && Array.isArray(r.metrics?.cycles));
-    if (own.length === 0) continue;
-    const n = Math.max(...own.map((r) => r.metrics.cycles.length));
-    const cycles = [];
-    for (let i = 0; i < n; ++i) {
-      const entry = {};
-      const keys = new Set(own.flatMap((r) => Object.keys(r.metrics.cycles[i] ?? {})));
-      for (const k of keys) entry[k] = meanInterval(own.map((r) => r.metrics.cycles[i]?.[k])).mean;
-      cycles.push(entry);
-    }
-    curves.push({ label: own.length > 1 ? `${c} (mean of ${own.length} seeds)` : c, cycles });
-  }
+  const curves = meanCycleCurves(runs.map((r) => ({ controller: r.controller, cycles: r.metrics?.cycles })),
+    controllers);
   const cs = section('Learning curves', 'cycles');
   app.append(cs);
   if (curves.length) learningCurves(cs, curves, registry);
@@ -221,6 +204,8 @@ function main() {
     plotPointCounts: () => registry.pointCounts(),
     plotInfo: () => registry.info(),
     metricsTable: () => readMetricsTable(app),
+    metricsIntervals: () => readIntervals(app),
+    claimsTable: () => readClaimsTable(app),
     readyTime_ms: null,
     timings: {},
   };
@@ -235,7 +220,8 @@ function main() {
     api.kind = data.kind;
     if (data.kind === 'run') renderRun(app, data, api, registry);
     else if (data.kind === 'compare') renderCompare(app, data, api, registry);
-    else throw new Error(`unknown report kind '${data.kind}', expected 'run' or 'compare'`);
+    else if (data.kind === 'bench') renderBench(app, data, api, registry);
+    else throw new Error(`unknown report kind '${data.kind}', expected 'run', 'compare' or 'bench'`);
   } catch (err) {
     app.append(el('p', { class: 'tr-error', text: `tandem report: ${err.message}` }));
     consoleErrors.push(String(err.message));

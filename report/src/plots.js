@@ -79,7 +79,7 @@ export class PlotRegistry {
 
   info() {
     return this.plots.map((p) => ({ title: p.title, kind: p.kind, points: p.points,
-      rows: p.rows, decimation: p.decimation }));
+      series: p.uplot.series.length - 1, rows: p.rows, decimation: p.decimation }));
   }
 }
 
@@ -195,9 +195,10 @@ export function traceSection(parent, trace, registry, prefix = '') {
 
 /**
  * Learning curves: one small plot per metric of the cycles. curves is a list of
- * {label, cycles: [{metric: value}]}; several curves are overlaid.
+ * {label, cycles: [{metric: value}]}; several curves are overlaid. prefix goes in front of
+ * each title (to tell tasks apart on a bench page).
  */
-export function learningCurves(parent, curves, registry) {
+export function learningCurves(parent, curves, registry, prefix = '') {
   const names = [];
   for (const c of curves) {
     for (const cycle of c.cycles) {
@@ -223,7 +224,7 @@ export function learningCurves(parent, curves, registry) {
       const v = c.cycles[i] ? c.cycles[i][name] : null;
       return typeof v === 'number' ? v : null;
     }))];
-    const title = `${label}${unit ? ` [${unit}]` : ''} per cycle`;
+    const title = `${prefix}${label}${unit ? ` [${unit}]` : ''} per cycle`;
     const uplot = makePlot(wrap, { title, xLabel: 'cycle', yLabel: unit ? `[${unit}]` : label,
       series, data, height: 220, points: true });
     registry.add({ title, kind: 'cycles', points: x.length, rows: n, decimation: 1, uplot, container: wrap });

@@ -1,6 +1,6 @@
-// `tandem report DIR`: one self-contained HTML file (DIR/report.html) for a run or a comparison:
-// the data as JSON and the viewer's JavaScript bundle (report/, built with the binary and linked
-// into it), so that the page opens from disk without a network.
+// `tandem report DIR`: one self-contained HTML file (DIR/report.html) for a run, a comparison or
+// a bench: the data as JSON and the viewer's JavaScript bundle (report/, built with the binary
+// and linked into it), so that the page opens from disk without a network.
 #include <CLI/CLI.hpp>
 #include <charconv>
 #include <cmath>
@@ -149,6 +149,49 @@ std::string label_of(const Json& metrics) {
   return label;
 }
 
+// A `tandem bench` folder: bench.json and, per run, what the page needs of its folder
+// (runs/<task>/<controller>/seed-<N>/): the per-cycle metrics and whether it has a recording.
+Json bench_data(const fs::path& dir) {
+  const fs::path bench_path = dir / "bench.json";
+  Json bench = read_json(bench_path);
+  if (!bench.is_object() || !bench.contains("tasks") || !bench["tasks"].is_array()) {
+    throw InputError("report: " + bench_path.string() +
+                     " is not a bench.json (expected an object with a 'tasks' array)");
+  }
+  Json runs = Json::array();
+  for (const Json& task : bench["tasks"]) {
+    const auto runs_of_task = task.find("runs");
+    if (!task.is_object() || !task.contains("task") || !task["task"].is_string() ||
+        runs_of_task == task.end() || !runs_of_task->is_array()) {
+      throw InputError("report: " + bench_path.string() +
+                       ": every entry of 'tasks' needs a 'task' name and a 'runs' array");
+    }
+    const std::string name = task["task"].get<std::string>();
+    for (const Json& entry : *runs_of_task) {
+      if (!entry.is_object() || !entry.contains("controller") || !entry["controller"].is_string() ||
+          !entry.contains("seed") || !entry["seed"].is_number_integer()) {
+        throw InputError("report: " + bench_path.string() + ": a run of task '" + name +
+                         "' lacks its 'controller' or 'seed'");
+      }
+      const std::string controller = entry["controller"].get<std::string>();
+      const long seed = entry["seed"].get<long>();
+      const fs::path run_dir = dir / "runs" / name / controller / ("seed-" + std::to_string(seed));
+      Json run = Json::object();
+      run["task"] = name;
+      run["controller"] = controller;
+      run["seed"] = seed;
+      run["cycles"] = nullptr;
+      if (fs::exists(run_dir / "metrics.json")) {
+        const Json metrics = read_json(run_dir / "metrics.json");
+        if (metrics.contains("cycles")) run["cycles"] = metrics["cycles"];
+      }
+      run["recording"] = fs::exists(run_dir / "recording.json");
+      runs.push_back(std::move(run));
+    }
+  }
+  return Json{{"bench", std::move(bench)}, {"runs", std::move(runs)}};
+}
+
 }  // namespace
 
 std::string report_html(const fs::path& dir) {
@@ -179,10 +222,21 @@ std::string report_html(const fs::path& dir) {
     title = compare.value("task", std::string("compare")) + " compare";
     data["title"] = title;
     data["compare"] = Json{{"compare", std::move(compare)}, {"runs", std::move(runs)}};
+  } else if (fs::exists(dir / "bench.json")) {
+    data["kind"] = "bench";
+    Json bench = bench_data(dir);
+    std::string names;
+    for (const Json& task : bench["bench"]["tasks"]) {
+      names += (names.empty() ? "" : ", ") + task["task"].get<std::string>();
+    }
+    title =
+        std::string(bench["bench"].value("quick", false) ? "quick bench" : "bench") + ": " + names;
+    data["title"] = title;
+    data["bench"] = std::move(bench);
   } else {
     throw InputError("report: " + dir.string() +
-                     " holds no metrics.json (a `tandem run` folder) or compare.json (a `tandem "
-                     "compare` folder)");
+                     " holds no metrics.json (a `tandem run` folder), compare.json (a `tandem "
+                     "compare` folder) or bench.json (a `tandem bench` folder)");
   }
   std::string json = data.dump();
   // No "</script>" inside the data element: every '<' as its JSON escape.
@@ -213,10 +267,13 @@ std::string report_html(const fs::path& dir) {
 
 void add_report_commands(CLI::App& app, int& /*exit_code*/) {
   auto* report = app.add_subcommand(
-      "report", "Write DIR/report.html: plots, tables and the 3D replay of a run or a comparison");
+      "report",
+      "Write DIR/report.html: plots, tables and the 3D replay of a run, a comparison or a bench");
   auto dir = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
-  report->add_option("dir", *dir, "The folder of a `tandem run` or a `tandem compare`")->required();
+  report
+      ->add_option("dir", *dir, "The folder of a `tandem run`, `tandem compare` or `tandem bench`")
+      ->required();
   report->add_option("--out", *out, "The HTML file to write (default DIR/report.html)");
   report->callback([dir, out]() {
     const fs::path folder(*dir);

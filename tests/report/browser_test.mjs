@@ -6,7 +6,7 @@
 // Exits 0 when every check passes, 1 otherwise, 2 on bad arguments.
 import { createRequire } from 'node:module';
 import { existsSync, mkdirSync, readFileSync } from 'node:fs';
-import { resolve } from 'node:path';
+import { dirname, join, resolve } from 'node:path';
 import { pathToFileURL } from 'node:url';
 
 const require = createRequire(new URL('../../report/package.json', import.meta.url));
@@ -57,6 +57,75 @@ function sameNumber(a, b) {
   if (nanA || nanB) return nanA && nanB;
   if (a === b) return true;
   return Math.abs(a - b) <= kRelTol * Math.max(Math.abs(a), Math.abs(b));
+}
+
+function sameInterval(a, b) {
+  return Array.isArray(a) && Array.isArray(b) && sameNumber(a[0], b[0]) && sameNumber(a[1], b[1]);
+}
+
+// A bench page: the tables' intervals and claims equal bench.json; each task's learning curves
+// have one point per cycle and one series per controller whose runs (read from the bench
+// folder's runs/<task>/<controller>/seed-<N>/metrics.json) have cycles.
+async function checkBench(page, bench, benchDir) {
+  const intervals = await page.evaluate(() => window.tandemReport.metricsIntervals());
+  const wantIntervals = {};
+  for (const task of bench.tasks) {
+    for (const [controller, metrics] of Object.entries(task.summary ?? {})) {
+      for (const [name, stats] of Object.entries(metrics)) {
+        if (stats.count >= 2) wantIntervals[`${task.task}/${controller}/${name}`] = stats.ci95;
+      }
+    }
+  }
+  const names = Object.keys(wantIntervals);
+  const bad = names.filter((k) => !sameInterval(intervals[k], wantIntervals[k]))
+    .map((k) => `${k}: page ${JSON.stringify(intervals[k])}, bench.json ${JSON.stringify(wantIntervals[k])}`);
+  const extra = Object.keys(intervals).filter((k) => !(k in wantIntervals));
+  check('the metrics tables\' 95 % intervals equal bench.json', names.length > 0 && bad.length === 0 && extra.length === 0,
+    [`${names.length} intervals`, extra.length ? `extra ${extra.join(', ')}` : '', bad.join('; ')].filter((x) => x).join('; '));
+
+  const claims = await page.evaluate(() => window.tandemReport.claimsTable());
+  const wantClaims = bench.tasks.flatMap((t) => (t.claims ?? []).map((c) => ({ task: t.task, ...c })));
+  const wrong = [];
+  wantClaims.forEach((c, i) => {
+    const shown = claims[i];
+    const verdict = c.holds ? 'held' : 'failed';
+    if (!shown) { wrong.push(`${c.task}: '${c.claim}' missing`); return; }
+    const interval = c.lhs.count >= 2 ? c.lhs.ci95 : null;
+    if (shown.task !== c.task || shown.claim !== c.claim || shown.verdict !== verdict
+      || !sameNumber(shown.mean, c.lhs.mean) || !sameNumber(shown.bound, c.bound)
+      || (interval ? !sameInterval(shown.interval, interval) : shown.interval !== null)) {
+      wrong.push(`${c.task}: '${c.claim}': page ${JSON.stringify(shown)}`);
+    }
+  });
+  const held = wantClaims.filter((c) => c.holds).length;
+  check('the claims tables equal bench.json', wantClaims.length > 0 && claims.length === wantClaims.length && wrong.length === 0,
+    `${claims.length} rows, ${wantClaims.length} claims (${held} held, ${wantClaims.length - held} failed)${wrong.length ? `; ${wrong.join('; ')}` : ''}`);
+
+  const plots = (await page.evaluate(() => window.tandemReport.plotInfo())).filter((p) => p.kind === 'cycles');
+  let curvesChecked = 0;
+  for (const task of bench.tasks) {
+    const cyclesOf = (r) => {
+      const file = join(benchDir, 'runs', task.task, r.controller, `seed-${r.seed}`, 'metrics.json');
+      return JSON.parse(readFileSync(file, 'utf8')).cycles ?? [];
+    };
+    const lengths = new Map();
+    const metricNames = new Set();
+    for (const r of task.runs) {
+      const cycles = cyclesOf(r);
+      if (cycles.length === 0) continue;
+      lengths.set(r.controller, Math.max(lengths.get(r.controller) ?? 0, cycles.length));
+      for (const c of cycles) for (const [k, v] of Object.entries(c)) if (typeof v === 'number' || v === null) metricNames.add(k);
+    }
+    const points = Math.max(0, ...lengths.values());
+    const own = plots.filter((p) => p.title.startsWith(`${task.task}: `));
+    check(`${task.task}: ${metricNames.size} learning-curve plots`, own.length === metricNames.size, `${own.length} plots`);
+    for (const p of own) {
+      ++curvesChecked;
+      check(`plot '${p.title}' draws ${points} cycles of ${lengths.size} controllers`,
+        p.points === points && p.series === lengths.size, `${p.points} points, ${p.series} series`);
+    }
+  }
+  console.log(`${curvesChecked} learning-curve plots checked`);
 }
 
 async function main() {
@@ -148,9 +217,20 @@ async function main() {
 
     // 5. The metrics table, read back from the page, equals metrics.json.
     const shown = await page.evaluate(() => window.tandemReport.metricsTable());
-    // A comparison's table holds `controller/metric` -> mean over seeds, compare.json's summary.
+    // A comparison's table holds `controller/metric` -> mean over seeds, compare.json's summary;
+    // a bench's `task/controller/metric`, bench.json's summaries.
+    const isBench = Array.isArray(metricsJson.tasks);
+    const source = isBench ? 'bench.json' : metricsJson.summary ? 'compare.json' : 'metrics.json';
     let want = metricsJson.metrics ?? {};
-    if (metricsJson.summary && Array.isArray(metricsJson.runs)) {
+    if (isBench) {
+      want = {};
+      for (const task of metricsJson.tasks) {
+        for (const [controller, metrics] of Object.entries(task.summary ?? {})) {
+          for (const [name, stats] of Object.entries(metrics)) want[`${task.task}/${controller}/${name}`] = stats.mean;
+        }
+      }
+      await checkBench(page, metricsJson, dirname(resolve(opts.metrics)));
+    } else if (metricsJson.summary && Array.isArray(metricsJson.runs)) {
       want = {};
       for (const [controller, metrics] of Object.entries(metricsJson.summary)) {
         for (const [name, stats] of Object.entries(metrics)) want[`${controller}/${name}`] = stats.mean;
@@ -162,7 +242,7 @@ async function main() {
     const extra = shownNames.filter((k2) => !(k2 in want));
     const wrong = wantNames.filter((k2) => k2 in shown && !sameNumber(shown[k2], want[k2]))
       .map((k2) => `${k2}: page ${shown[k2]}, metrics.json ${want[k2]}`);
-    check(`the metrics table equals ${metricsJson.summary ? 'compare.json' : 'metrics.json'}`, missing.length === 0 && extra.length === 0 && wrong.length === 0,
+    check(`the metrics table equals ${source}`, missing.length === 0 && extra.length === 0 && wrong.length === 0,
       [`${wantNames.length} metrics`, missing.length ? `missing ${missing.join(', ')}` : '',
         extra.length ? `extra ${extra.join(', ')}` : '', wrong.join('; ')].filter((s) => s).join('; '));
 

@@ -1,5 +1,6 @@
-// `tandem report` as a user runs it: the page of a run with and without a recording and of a
-// comparison, byte-identical when made twice, and clear errors for folders it cannot read.
+// `tandem report` as a user runs it: the page of a run with and without a recording, of a
+// comparison and of a bench, byte-identical when made twice, and clear errors for folders it
+// cannot read.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -68,11 +69,65 @@ TEST_F(CmdReportTest, CompareRecordsEveryRunWhenAsked) {
   EXPECT_FALSE(fs::exists(dir_ / "d" / "coupled" / "seed-1" / "recording.json"));
 }
 
+// A bench folder: bench.json as it is, and of each run folder its per-cycle metrics and whether
+// it holds a recording (the one run recorded here).
+TEST_F(CmdReportTest, ABenchGetsOnePageWithItsRunsCycles) {
+  ASSERT_EQ(run("bench lwr-pair --seeds 1 --record --out b --quiet").status, 0);
+  fs::remove(dir_ / "b" / "runs" / "lwr-pair" / "uncoupled" / "seed-1" / "recording.json");
+  const Result r = run("report b");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string html = slurp(dir_ / "b" / "report.html");
+  EXPECT_NE(html.find("<title>tandem report: bench: lwr-pair</title>"), std::string::npos);
+  EXPECT_NE(html.find("{\"kind\":\"bench\""), std::string::npos);
+  EXPECT_NE(html.find("\"claims_file\""), std::string::npos);  // bench.json itself
+  EXPECT_NE(html.find("{\"task\":\"lwr-pair\",\"controller\":\"coupled\",\"seed\":1,\"cycles\":"),
+            std::string::npos);
+  EXPECT_NE(html.find("\"controller\":\"coupled\",\"seed\":1,\"cycles\":[],\"recording\":true"),
+            std::string::npos);
+  EXPECT_NE(html.find("\"controller\":\"uncoupled\",\"seed\":1,\"cycles\":[],\"recording\":false"),
+            std::string::npos);
+  ASSERT_EQ(run("report b --out again.html").status, 0);
+  EXPECT_EQ(slurp(dir_ / "again.html"), html);
+}
+
+// A bench.json that is not one, and a run's broken metrics.json, are errors naming the file; no
+// page is written.
+TEST_F(CmdReportTest, ABrokenBenchFolderIsAnErrorNamingTheFile) {
+  fs::create_directories(dir_ / "notbench");
+  write("notbench/bench.json", "{\"runs\": []}");
+  const Result r = run("report notbench");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("report: notbench/bench.json is not a bench.json (expected an object "
+                       "with a 'tasks' array)"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "notbench" / "report.html"));
+  write("notbench/bench.json", "{\"tasks\": [{\"task\": \"t\", \"runs\": [{\"seed\": 1}]}]}");
+  const Result seedless = run("report notbench");
+  EXPECT_EQ(seedless.status, 2);
+  EXPECT_NE(seedless.err.find("a run of task 't' lacks its 'controller' or 'seed'"),
+            std::string::npos)
+      << seedless.err;
+
+  ASSERT_EQ(run("bench moving-contact --seeds 1 --out b --quiet").status, 0);
+  write("b/runs/moving-contact/fb/seed-1/metrics.json", "{ not json");
+  const Result broken = run("report b");
+  EXPECT_EQ(broken.status, 2);
+  EXPECT_NE(broken.err.find("b/runs/moving-contact/fb/seed-1/metrics.json is not JSON"),
+            std::string::npos)
+      << broken.err;
+  EXPECT_FALSE(fs::exists(dir_ / "b" / "report.html"));
+}
+
 TEST_F(CmdReportTest, FoldersItCannotReadAreErrorsNamingThem) {
   fs::create_directories(dir_ / "empty");
   const Result empty = run("report empty");
   EXPECT_EQ(empty.status, 2);
-  EXPECT_NE(empty.err.find("report: empty holds no metrics.json"), std::string::npos) << empty.err;
+  EXPECT_NE(empty.err.find("report: empty holds no metrics.json (a `tandem run` folder), "
+                           "compare.json (a `tandem compare` folder) or bench.json (a `tandem "
+                           "bench` folder)"),
+            std::string::npos)
+      << empty.err;
   EXPECT_FALSE(fs::exists(dir_ / "empty" / "report.html"));
   const Result missing = run("report nowhere");
   EXPECT_EQ(missing.status, 2);
