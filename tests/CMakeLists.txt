@@ -139,6 +139,9 @@ if(TARGET tandem)
                          --set record.contacts=true)
   tandem_add_report_test(moving_contact moving-contact none --controller fb+ff
                          --set duration_s=4 --set goal.force_rms_n=4)
+  # 25000 trace rows: the page carries every 2nd (tandem report thins past 20000).
+  tandem_add_report_test(moving_contact_long moving-contact none --controller fb+ff
+                         --set duration_s=25 --set goal.force_rms_n=4)
   add_test(NAME report.compare_moving_contact
            COMMAND bash ${PROJECT_SOURCE_DIR}/tests/report/run_compare_browser_test.sh
                    $<TARGET_FILE:tandem> ${CMAKE_BINARY_DIR}/test-output/report/compare_moving_contact

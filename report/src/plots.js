@@ -139,9 +139,15 @@ export function groupColumns(columns) {
   return groups.filter((g) => g.columns.length > 0);
 }
 
-/** Every k-th row of a trace, k chosen so that at most kMaxPlotRows are drawn. */
+/**
+ * Every k-th row of a trace, k chosen so that at most kMaxPlotRows are drawn. A trace that
+ * `tandem report` already thinned carries its k as `decimation` and only the kept rows.
+ */
 export function decimate(trace) {
   const rows = trace.rows ?? (trace.data[0] ? trace.data[0].length : 0);
+  if (Number.isInteger(trace.decimation) && trace.decimation >= 1) {
+    return { rows, k: trace.decimation, pick: (col) => (col ? col.map((v) => (v === undefined ? null : v)) : []) };
+  }
   const k = rows > kMaxPlotRows ? Math.ceil(rows / kMaxPlotRows) : 1;
   const pick = (col) => {
     if (!col) return [];
@@ -165,7 +171,7 @@ export function traceSection(parent, trace, registry, prefix = '') {
   }
   const { rows, k, pick } = decimate(trace);
   const hasTime = columns[0] === 'time_s';
-  const x = hasTime ? pick(trace.data[0]) : pick(Array.from({ length: rows }, (_, i) => i));
+  const x = hasTime ? pick(trace.data[0]) : Array.from({ length: pick(trace.data[0]).length }, (_, i) => i * k);
   const colorOf = new Map();
   for (const g of groupColumns(columns)) {
     const wrap = el('div', { class: 'tr-plot' });

@@ -45,7 +45,12 @@ Json read_json(const fs::path& path) {
   }
 }
 
-// trace.csv, column-major: `time_s` and every column; nan and inf cells become null.
+// The viewer draws at most this many rows of a trace (report/src/plots.js, kMaxPlotRows).
+constexpr std::size_t kMaxPlotRows = 20000;
+
+// trace.csv, column-major: `time_s` and every column; nan and inf cells become null. Past
+// kMaxPlotRows rows only every k-th row is kept, k = ceil(rows / kMaxPlotRows), as the viewer
+// would draw them: the page stays small and shows the same plots.
 Json read_trace(const fs::path& path, std::int64_t every) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return nullptr;
@@ -60,7 +65,7 @@ Json read_trace(const fs::path& path, std::int64_t every) {
   if (names.empty() || names.front() != "time_s") {
     throw InputError("report: " + path.string() + ":1: expected a header starting with time_s");
   }
-  std::vector<Json> columns(names.size(), Json::array());
+  std::vector<std::vector<double>> columns(names.size());
   std::size_t rows = 0;
   for (std::size_t line_no = 2; std::getline(in, line); ++line_no) {
     if (line.empty()) continue;
@@ -84,7 +89,7 @@ Json read_trace(const fs::path& path, std::int64_t every) {
                            std::string(cell) + "'");
         }
       }
-      columns[column].push_back(std::isfinite(value) ? Json(value) : Json(nullptr));
+      columns[column].push_back(value);
       ++column;
       start = end + 1;
     }
@@ -95,11 +100,21 @@ Json read_trace(const fs::path& path, std::int64_t every) {
     }
     ++rows;
   }
+  const std::size_t k = rows > kMaxPlotRows ? (rows + kMaxPlotRows - 1) / kMaxPlotRows : 1;
+  Json data = Json::array();
+  for (const auto& column : columns) {
+    Json kept = Json::array();
+    for (std::size_t i = 0; i < column.size(); i += k) {
+      kept.push_back(std::isfinite(column[i]) ? Json(column[i]) : Json(nullptr));
+    }
+    data.push_back(std::move(kept));
+  }
   Json trace = Json::object();
   trace["columns"] = names;
   trace["rows"] = rows;
   trace["every"] = every;
-  trace["data"] = std::move(columns);
+  trace["decimation"] = k;
+  trace["data"] = std::move(data);
   return trace;
 }
 

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
 #include "cli_test_support.hpp"
@@ -49,6 +51,41 @@ TEST_F(CmdReportTest, APlantRunWithoutRecordingStillGetsItsPlots) {
   const std::string html = slurp(dir_ / "f" / "report.html");
   EXPECT_NE(html.find("\"recording\":null"), std::string::npos);
   EXPECT_NE(html.find("\"columns\":[\"time_s\",\"tool_x_m\""), std::string::npos);
+}
+
+// The page's DATA element, parsed.
+nlohmann::json page_data(const std::string& html) {
+  const std::string open = "id=\"tandem-data\">";
+  const std::size_t begin = html.find(open) + open.size();
+  return nlohmann::json::parse(html.substr(begin, html.find("</script>", begin) - begin));
+}
+
+// Past 20000 rows the page keeps every k-th row of the trace, k = ceil(rows / 20000), the rows
+// the viewer draws: 25000 rows give k = 2 and rows 0, 2, 4, ... of trace.csv.
+TEST_F(CmdReportTest, ALongTraceIsThinnedToTheRowsTheViewerDraws) {
+  ASSERT_EQ(run("run moving-contact --controller fb+ff --set duration_s=25 --quiet --out m").status,
+            0);
+  ASSERT_EQ(run("report m").status, 0);
+  const auto trace = page_data(slurp(dir_ / "m" / "report.html"))["run"]["trace"];
+  EXPECT_EQ(trace["rows"], 25000);
+  EXPECT_EQ(trace["decimation"], 2);
+  ASSERT_EQ(trace["data"][0].size(), 12500U);
+  std::istringstream csv(slurp(dir_ / "m" / "trace.csv"));
+  std::string line;
+  std::getline(csv, line);  // header
+  for (int row = 0; row < 5; ++row) {
+    std::getline(csv, line);
+    if (row % 2 == 0) {
+      EXPECT_EQ(trace["data"][0][row / 2].get<double>(), std::stod(line.substr(0, line.find(','))))
+          << "row " << row;
+    }
+  }
+  const std::string short_run = "run moving-contact --set duration_s=4 --quiet --out s";
+  ASSERT_EQ(run(short_run).status, 0);
+  ASSERT_EQ(run("report s").status, 0);
+  const auto whole = page_data(slurp(dir_ / "s" / "report.html"))["run"]["trace"];
+  EXPECT_EQ(whole["decimation"], 1);
+  EXPECT_EQ(whole["data"][0].size(), whole["rows"].get<std::size_t>());
 }
 
 TEST_F(CmdReportTest, AComparisonGetsOnePage) {
