@@ -92,7 +92,7 @@ function axisValues(u, splits) {
   return splits.map((v) => (v === null ? '' : formatNumber(Number(v.toPrecision(6)))));
 }
 
-function makePlot(container, { title, xLabel, yLabel, series, data, height = 260, points = false }) {
+function makePlot(container, { title, xLabel, yLabel, series, data, height = 260, points = false, xIncrs }) {
   const opts = {
     title,
     width: plotWidth(container),
@@ -113,7 +113,7 @@ function makePlot(container, { title, xLabel, yLabel, series, data, height = 260
       })),
     ],
     axes: [
-      { label: xLabel, values: axisValues, grid: { stroke: '#e6e8eb' } },
+      { label: xLabel, values: axisValues, grid: { stroke: '#e6e8eb' }, ...(xIncrs ? { incrs: xIncrs } : {}) },
       { label: yLabel, values: axisValues, size: 70, grid: { stroke: '#e6e8eb' } },
     ],
   };
@@ -199,6 +199,9 @@ export function traceSection(parent, trace, registry, prefix = '') {
   }
 }
 
+// Cycles are whole numbers: ticks 1, 2, 5, 10, ... apart.
+const kCycleTicks = [1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000];
+
 /**
  * Learning curves: one small plot per metric of the cycles. curves is a list of
  * {label, cycles: [{metric: value}]}; several curves are overlaid. prefix goes in front of
@@ -232,7 +235,7 @@ export function learningCurves(parent, curves, registry, prefix = '') {
     }))];
     const title = `${prefix}${label}${unit ? ` [${unit}]` : ''} per cycle`;
     const uplot = makePlot(wrap, { title, xLabel: 'cycle', yLabel: unit ? `[${unit}]` : label,
-      series, data, height: 220, points: true });
+      series, data, height: 220, points: true, xIncrs: kCycleTicks });
     registry.add({ title, kind: 'cycles', points: x.length, rows: n, decimation: 1, uplot, container: wrap });
   }
 }
