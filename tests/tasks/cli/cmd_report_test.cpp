@@ -125,6 +125,12 @@ TEST_F(CmdReportTest, ABenchGetsOnePageWithItsRunsCycles) {
             std::string::npos);
   ASSERT_EQ(run("report b --out again.html").status, 0);
   EXPECT_EQ(slurp(dir_ / "again.html"), html);
+  // bench.json alone (the run folders gone): the tables and claims, no learning curves.
+  fs::remove_all(dir_ / "b" / "runs");
+  ASSERT_EQ(run("report b").status, 0);
+  EXPECT_NE(slurp(dir_ / "b" / "report.html")
+                .find("\"controller\":\"coupled\",\"seed\":1,\"cycles\":null,\"recording\":false"),
+            std::string::npos);
 }
 
 // A bench.json that is not one, and a run's broken metrics.json, are errors naming the file; no
