@@ -1,6 +1,6 @@
 // Writes a realistic sample DATA blob for the run viewer, so that the page and its
 // browser test can be developed without the C++ side.
-// Usage: node report/dev/sample_data.mjs OUT.json [--no-recording] [--compare] [--rows N]
+// Usage: node report/dev/sample_data.mjs OUT.json [--no-recording] [--compare | --bench] [--rows N]
 // The scene: two three-link arms carry a box between them over a soft carpet, a
 // small mesh wedge lies on the ground; the trace is sampled at 500 Hz for 6 s.
 import { writeFileSync } from 'node:fs';
@@ -8,11 +8,12 @@ import { writeFileSync } from 'node:fs';
 const args = process.argv.slice(2);
 const outFile = args.find((a) => !a.startsWith('--') && !/^\d+$/.test(a));
 if (!outFile) {
-  console.error('usage: node report/dev/sample_data.mjs OUT.json [--no-recording] [--compare] [--rows N]');
+  console.error('usage: node report/dev/sample_data.mjs OUT.json [--no-recording] [--compare | --bench] [--rows N]');
   process.exit(2);
 }
 const withRecording = !args.includes('--no-recording');
 const compare = args.includes('--compare');
+const bench = args.includes('--bench');
 const rowsIdx = args.indexOf('--rows');
 const traceRows = rowsIdx >= 0 ? Number(args[rowsIdx + 1]) : 3000;
 
@@ -224,8 +225,63 @@ function makeMetrics(controller, seed, gain) {
   };
 }
 
+// bench.json's summary entry of some samples: mean, sd and the 95 % Student-t interval.
+function summaryEntry(values) {
+  const t975 = [NaN, 12.706, 4.303, 3.182, 2.776];
+  const n = values.length;
+  const mean = values.reduce((a, b) => a + b, 0) / n;
+  const sd = n > 1 ? Math.sqrt(values.reduce((a, b) => a + (b - mean) ** 2, 0) / (n - 1)) : null;
+  const half = n > 1 ? t975[n - 1] * sd / Math.sqrt(n) : null;
+  return { mean, stddev: sd, ci95: n > 1 ? [mean - half, mean + half] : [null, null], count: n };
+}
+
 let data;
-if (!compare) {
+if (bench) {
+  // Two tasks' worth of a bench: lwr-pair (fb, coupled; 3 seeds) with two claims, one failed.
+  const controllers = ['fb', 'coupled'];
+  const seeds = [1, 2, 3];
+  const runs = [];
+  const benchRuns = [];
+  for (const controller of controllers) {
+    for (const seed of seeds) {
+      const m = makeMetrics(controller, seed, (controller === 'fb' ? 1.8 : 1.0) * (1 + 0.05 * seed));
+      runs.push({ task: 'lwr-pair', controller, seed, cycles: m.cycles, recording: seed === 1 });
+      benchRuns.push({ controller, seed, status: m.status, metrics: m.metrics,
+        timing: { real_time_factor: 2.6 / m.timing.wall_time_s, physics_share: 0.8 } });
+    }
+  }
+  const summary = {};
+  const timing = {};
+  for (const c of controllers) {
+    const own = benchRuns.filter((r) => r.controller === c);
+    summary[c] = {};
+    for (const name of Object.keys(own[0].metrics)) {
+      summary[c][name] = { ...summaryEntry(own.map((r) => r.metrics[name])), direction: 'lower' };
+    }
+    timing[c] = { real_time_factor: summaryEntry(own.map((r) => r.timing.real_time_factor)),
+      physics_share: summaryEntry(own.map((r) => r.timing.physics_share)) };
+  }
+  const claims = [
+    { claim: 'coupled.rms_tracking_error_m < fb.rms_tracking_error_m', why: 'P2 eq 10', holds: true,
+      reason: '', lhs: summary.coupled.rms_tracking_error_m, bound: summary.fb.rms_tracking_error_m.mean },
+    { claim: 'coupled.cycles_to_converge <= 3', why: 'an example that fails', holds: false,
+      reason: 'mean 4, bound 3', lhs: summary.coupled.cycles_to_converge, bound: 3 },
+  ];
+  data = {
+    kind: 'bench',
+    title: 'bench: lwr-pair',
+    bench: {
+      bench: {
+        quick: false, jobs: 2, build: { version: '0.4.0', git: 'adf4a66', compiler: 'GNU 12.2.0', bullet: '3.24' },
+        wall_time_s: 14.2,
+        tasks: [{ task: 'lwr-pair', controllers, seeds: seeds.length, overrides: [], claims_file: 'lwr-pair.toml',
+          params: {}, runs: benchRuns, summary, timing, claims }],
+        claims: { checked: 2, failed: 1, failures: ['lwr-pair: coupled.cycles_to_converge <= 3 (mean 4, bound 3)'] },
+      },
+      runs,
+    },
+  };
+} else if (!compare) {
   const metrics = makeMetrics('coupled', 1, 1.0);
   data = {
     kind: 'run',
