@@ -79,7 +79,7 @@ export class PlotRegistry {
 
   info() {
     return this.plots.map((p) => ({ title: p.title, kind: p.kind, points: p.points,
-      rows: p.rows, decimation: p.decimation }));
+      series: p.uplot.series.length - 1, rows: p.rows, decimation: p.decimation }));
   }
 }
 
@@ -92,7 +92,7 @@ function axisValues(u, splits) {
   return splits.map((v) => (v === null ? '' : formatNumber(Number(v.toPrecision(6)))));
 }
 
-function makePlot(container, { title, xLabel, yLabel, series, data, height = 260, points = false }) {
+function makePlot(container, { title, xLabel, yLabel, series, data, height = 260, points = false, xIncrs }) {
   const opts = {
     title,
     width: plotWidth(container),
@@ -113,7 +113,7 @@ function makePlot(container, { title, xLabel, yLabel, series, data, height = 260
       })),
     ],
     axes: [
-      { label: xLabel, values: axisValues, grid: { stroke: '#e6e8eb' } },
+      { label: xLabel, values: axisValues, grid: { stroke: '#e6e8eb' }, ...(xIncrs ? { incrs: xIncrs } : {}) },
       { label: yLabel, values: axisValues, size: 70, grid: { stroke: '#e6e8eb' } },
     ],
   };
@@ -139,9 +139,15 @@ export function groupColumns(columns) {
   return groups.filter((g) => g.columns.length > 0);
 }
 
-/** Every k-th row of a trace, k chosen so that at most kMaxPlotRows are drawn. */
+/**
+ * Every k-th row of a trace, k chosen so that at most kMaxPlotRows are drawn. A trace that
+ * `tandem report` already thinned carries its k as `decimation` and only the kept rows.
+ */
 export function decimate(trace) {
   const rows = trace.rows ?? (trace.data[0] ? trace.data[0].length : 0);
+  if (Number.isInteger(trace.decimation) && trace.decimation >= 1) {
+    return { rows, k: trace.decimation, pick: (col) => (col ? col.map((v) => (v === undefined ? null : v)) : []) };
+  }
   const k = rows > kMaxPlotRows ? Math.ceil(rows / kMaxPlotRows) : 1;
   const pick = (col) => {
     if (!col) return [];
@@ -165,7 +171,7 @@ export function traceSection(parent, trace, registry, prefix = '') {
   }
   const { rows, k, pick } = decimate(trace);
   const hasTime = columns[0] === 'time_s';
-  const x = hasTime ? pick(trace.data[0]) : pick(Array.from({ length: rows }, (_, i) => i));
+  const x = hasTime ? pick(trace.data[0]) : Array.from({ length: pick(trace.data[0]).length }, (_, i) => i * k);
   const colorOf = new Map();
   for (const g of groupColumns(columns)) {
     const wrap = el('div', { class: 'tr-plot' });
@@ -193,11 +199,15 @@ export function traceSection(parent, trace, registry, prefix = '') {
   }
 }
 
+// Cycles are whole numbers: ticks 1, 2, 5, 10, ... apart.
+const kCycleTicks = [1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000];
+
 /**
  * Learning curves: one small plot per metric of the cycles. curves is a list of
- * {label, cycles: [{metric: value}]}; several curves are overlaid.
+ * {label, cycles: [{metric: value}]}; several curves are overlaid. prefix goes in front of
+ * each title (to tell tasks apart on a bench page).
  */
-export function learningCurves(parent, curves, registry) {
+export function learningCurves(parent, curves, registry, prefix = '') {
   const names = [];
   for (const c of curves) {
     for (const cycle of c.cycles) {
@@ -223,9 +233,9 @@ export function learningCurves(parent, curves, registry) {
       const v = c.cycles[i] ? c.cycles[i][name] : null;
       return typeof v === 'number' ? v : null;
     }))];
-    const title = `${label}${unit ? ` [${unit}]` : ''} per cycle`;
+    const title = `${prefix}${label}${unit ? ` [${unit}]` : ''} per cycle`;
     const uplot = makePlot(wrap, { title, xLabel: 'cycle', yLabel: unit ? `[${unit}]` : label,
-      series, data, height: 220, points: true });
+      series, data, height: 220, points: true, xIncrs: kCycleTicks });
     registry.add({ title, kind: 'cycles', points: x.length, rows: n, decimation: 1, uplot, container: wrap });
   }
 }
