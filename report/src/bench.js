@@ -37,7 +37,12 @@ function claimsTable(task) {
 function timingTable(task, controllers) {
   const timing = task.timing ?? {};
   const names = keyNames(controllers.map((c) => timing[c]));
-  const label = { real_time_factor: 'real-time factor', physics_share: 'physics share of wall time' };
+  const label = {
+    real_time_factor: 'real-time factor',
+    physics_share: 'physics share of wall time',
+    control_share: 'control share of wall time',
+    sensing_recording_share: 'sensing, task and recording share of wall time',
+  };
   const body = el('tbody', {}, names.map((name) => el('tr', {}, el('th', { scope: 'row', text: label[name] ?? name }),
     controllers.map((c) => {
       const { mean, extra } = statsCell(timing[c]?.[name]);
