@@ -30,6 +30,16 @@ void append_number(std::string& out, double value) {
   out.append(buffer, result.ptr);
 }
 
+// The recorded numbers are rounded to what a replay can use, since poses and cloth nodes are
+// nearly all of a recording and 9 digits would about double it: a soft-body node coordinate to
+// 0.1 mm, a pose's position to 10 um and its quaternion's components to 1e-6 (2e-6 rad).
+constexpr double kSoftNodeResolutionM = 1e-4;
+constexpr double kPositionResolutionM = 1e-5;
+constexpr double kQuaternionResolution = 1e-6;
+void append_rounded(std::string& out, double value, double resolution) {
+  append_number(out, std::round(value / resolution) * resolution);
+}
+
 void append_string(std::string& out, std::string_view text) {
   out += '"';
   for (const char c : text) {
@@ -276,7 +286,8 @@ std::string SceneRecorder::to_json(const World& world, double time_offset_s) con
     out += f > 0 ? ",\n[" : "\n[";
     for (std::size_t i = 0; i < per_frame; ++i) {
       if (i > 0) out += ',';
-      append_number(out, poses_[f * per_frame + i]);
+      append_rounded(out, poses_[f * per_frame + i],
+                     i % 7 < 3 ? kPositionResolutionM : kQuaternionResolution);
     }
     out += ']';
   }
@@ -291,7 +302,7 @@ std::string SceneRecorder::to_json(const World& world, double time_offset_s) con
       out += '[';
       for (int k = 0; k < 3 * soft_[s].nodes; ++k) {
         if (k > 0) out += ',';
-        append_number(out, soft_nodes_[offset++]);
+        append_rounded(out, soft_nodes_[offset++], kSoftNodeResolutionM);
       }
       out += ']';
     }

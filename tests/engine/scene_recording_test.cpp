@@ -97,7 +97,8 @@ TEST(SceneRecording, ReadsBackAsTheWorldWas) {
     auto check = [&](std::size_t object, const Eigen::Isometry3d& X) {
       const Eigen::Quaterniond q(X.linear());
       for (int k = 0; k < 3; ++k) {
-        EXPECT_NEAR(poses[7 * object + k].get<double>(), X.translation()[k], kPrinted)
+        // Positions are rounded to 10 um: within half of it.
+        EXPECT_NEAR(poses[7 * object + k].get<double>(), X.translation()[k], 0.5e-5 + kPrinted)
             << names[object] << " frame " << f;
       }
       // q and -q are the same rotation.
@@ -105,7 +106,9 @@ TEST(SceneRecording, ReadsBackAsTheWorldWas) {
           poses[7 * object + 3].get<double>(), poses[7 * object + 4].get<double>(),
           poses[7 * object + 5].get<double>(), poses[7 * object + 6].get<double>());
       const Eigen::Vector4d world_q(q.x(), q.y(), q.z(), q.w());
-      EXPECT_NEAR(std::abs(read.dot(world_q.normalized())), 1.0, kPrinted)
+      // Components rounded to 1e-6: |read - q| <= 1e-6 (four halves), so the dot with the unit
+      // q is within 1e-6 of 1, and the rotation within 2e-6 rad.
+      EXPECT_NEAR(std::abs(read.dot(world_q.normalized())), 1.0, 1e-6)
           << names[object] << " frame " << f;
     };
     check(1, box_poses[f]);
@@ -114,7 +117,8 @@ TEST(SceneRecording, ReadsBackAsTheWorldWas) {
     ASSERT_EQ(soft.size(), 1U);
     ASSERT_EQ(soft[0].size(), 36U);  // 12 nodes
     for (int k = 0; k < 3; ++k) {
-      EXPECT_NEAR(soft[0][15 + k].get<double>(), node_positions[f][k], kPrinted);
+      // Node coordinates are rounded to 0.1 mm: within half of it.
+      EXPECT_NEAR(soft[0][15 + k].get<double>(), node_positions[f][k], 0.5e-4 + kPrinted);
     }
   }
   // The arm moved and the box fell onto the ground: it rests on it at the end with contacts.
