@@ -79,7 +79,7 @@ TEST(TableWipe, EveryMethodKeepsContactAfterTwoPeriods) {
 
 // P1 Fig 4 on the tilted table: Diff, which learns the path's displacement, ends with the lowest
 // force error and velocity-resolved adaptation, which integrates the error as it comes, with the
-// highest (measured at 10 degrees: 0.15, 0.29 and 1.00 N; at 15: 0.13, 0.21 and 1.50 N).
+// highest (measured at 10 degrees: 0.07, 0.12 and 0.95 N; at 15: 0.07, 0.09 and 1.46 N).
 TEST(TableWipe, OnTheTiltedTableDiffIsBestAndVelocityResolvedWorst) {
   for (const char* slope : {"10", "15"}) {
     const std::map<std::string, std::string> set{{"surface.shape", "tilted"},
@@ -215,9 +215,9 @@ TEST(TableWipe, TheHeldSpongeWipesInContact) {
 
 // Coaching (P1 V) along x, by the tutor's push (felt only by the wrist sensor) and by the marker's
 // gesture field: the learned path (the DMP's command) moves at least 5 mm inside the coached window
-// (60 degrees around 90 by default; measured 10.6 mm pushed, 8.8 mm by gesture) between the period
+// (60 degrees around 90 by default; measured 11.2 mm pushed, 9.3 mm by gesture) between the period
 // before coaching and the last one, and at most 10 % of that outside it beyond a guard of one
-// kernel spacing (measured 2.9 % and 1.9 %; 0.7 to 5.2 % at the other settings here). Beyond the
+// kernel spacing (measured 5.2 % and 3.4 % at the default kernel overlap 0.6, 2.9 % and 1.9 % at 0.5). Beyond the
 // defaults: another window (270 +- 45 degrees), 50 and 15 kernels (the guard is one spacing of
 // each), the tilted table and Diff adaptation. The TCP's own path moves too (at least 5 mm inside),
 // but it spreads past the window by the impedance's lag and ringing (measured 16 to 19 % outside):
@@ -289,45 +289,56 @@ TEST(TableWipe, CoachedRunsRepeatByteForByte) {
   }
 }
 
-// A sinusoidal reference (P1 Fig 5): Direct tracks its fundamental exactly (amplitude and phase
-// within 1 %, measured), and what is left is a floor that does not depend on the reference: the
-// learned x path's basis ripple at N Omega (25 kernels x 0.25 Hz = 6.2 Hz, 0.37 mm along x) shakes
-// the pad on the table. It scales with the path's amplitude (measured 0.43 N RMS at 8 cm, 0.21 N at
-// 4 cm; 0.46 N with a constant reference), not with the impedance's lag, the adaptation gain
-// (k_direct 0.5 to 4 all leave 0.34 to 0.52 N of 6 Hz) or the control rate. With the default 25
-// kernels the error is 21 % of a 2 N amplitude; with 50 kernels (ripple at 12.4 Hz, 10x smaller)
-// it is below 20 % of the amplitude for 1.5, 2 and 3 N, for 4 N on 10 N, and at 0.2 Hz (measured
-// 0.09 to 0.2 N, 5 to 8 %). Where it stops holding: at 0.4 Hz 50 kernels fit the demonstration's
-// noise (measured 0.38 N: 19 % of 2 N, 38 % of 1 N).
-TEST(TableWipe, DirectTracksASinusoidalReferenceWithFiftyKernels) {
+// A sinusoidal reference (P1 Fig 5) at the default 25 kernels: Direct tracks it with an RMS error
+// below 20 % of its amplitude (measured 0.17 N whatever the amplitude and frequency: 1.5, 2, 3 N
+// on 6 N, 4 N on 10 N, 2 N at 0.2, 0.3 and 0.4 Hz, seeds 1 and 2: 4 to 12 %). What is left is a
+// floor that does not depend on the reference: the learned x path's basis ripple at N Omega (25
+// kernels x 0.25 Hz = 6.2 Hz) shakes the pad on the table. The kernels' overlap `dmp.overlap`
+// (0.6, where neighbours cross) sets it: at 0.5 it was 0.43 N (21 % of 2 N), at 0.7 0.05 N, but
+// wider kernels spread Direct's and Diff's adaptation over more of the path and at 0.7 Diff is no
+// longer the best on the tilted table (0.045 against Direct's 0.038 N at 10 degrees). Where it
+// stops holding: amplitudes below about 0.9 N (1 N: 0.18 N, 18 %).
+TEST(TableWipe, DirectTracksASinusoidalReferenceAtTheDefaultKernels) {
   for (const auto& [amplitude, force, frequency] :
-       std::vector<std::tuple<const char*, const char*, const char*>>{
-           {"1.5", "6", "0.25"}, {"3", "6", "0.25"}, {"4", "10", "0.25"}, {"2", "6", "0.2"}}) {
+       std::vector<std::tuple<const char*, const char*, const char*>>{{"2", "6", "0.25"},
+                                                                      {"1.5", "6", "0.25"},
+                                                                      {"3", "6", "0.25"},
+                                                                      {"4", "10", "0.25"},
+                                                                      {"2", "6", "0.2"},
+                                                                      {"2", "6", "0.4"},
+                                                                      {"1", "6", "0.25"}}) {
     const RunOutcome o = run_wipe("direct", {{"reference.shape", "sine"},
                                              {"reference.amplitude_n", amplitude},
                                              {"reference.force_n", force},
-                                             {"demo.frequency_hz", frequency},
-                                             {"dmp.kernels", "50"}});
+                                             {"demo.frequency_hz", frequency}});
     SCOPED_TRACE(std::string(amplitude) + " N on " + force + " N at " + frequency + " Hz");
     ASSERT_TRUE(o.result.status.is_ok()) << describe(o);
     EXPECT_LT(o.result.metrics.get("force_rms_n"), 0.2 * std::stod(amplitude)) << describe(o);
   }
 }
 
-// The cause of the floor at the default 25 kernels: it halves with the path's amplitude (the
-// ripple is a fixed fraction of the path), and it is there with a constant reference too.
+// The cause of the floor, shown at the narrower kernels of overlap 0.5 where it is largest: it
+// halves with the path's amplitude (the ripple is a fixed fraction of the path), it is there with
+// a constant reference too, and wider kernels (the default 0.6) lower it.
 TEST(TableWipe, TheForceFloorScalesWithThePathsAmplitude) {
-  const std::map<std::string, std::string> sine{{"reference.shape", "sine"}};
+  const std::map<std::string, std::string> sine{{"reference.shape", "sine"},
+                                                {"dmp.overlap", "0.5"}};
   std::map<std::string, std::string> half = sine;
   half["demo.amplitude_m"] = "0.04";
+  std::map<std::string, std::string> constant = sine;
+  constant.erase("reference.shape");
   const double full_n = run_wipe("direct", sine).result.metrics.get("force_rms_n");
   const double half_n = run_wipe("direct", half).result.metrics.get("force_rms_n");
-  const double constant_n = run_wipe("direct").result.metrics.get("force_rms_n");
+  const double constant_n = run_wipe("direct", constant).result.metrics.get("force_rms_n");
   // Measured 0.43, 0.21 and 0.46 N: a ratio of 0.48; 0.35 to 0.65 leaves room for the
   // harmonics, which do not scale exactly.
   EXPECT_GT(half_n / full_n, 0.35);
   EXPECT_LT(half_n / full_n, 0.65);
   EXPECT_NEAR(constant_n, full_n, 0.15 * full_n);
+  // Measured 0.17 N at the default overlap.
+  const double wider_n =
+      run_wipe("direct", {{"reference.shape", "sine"}}).result.metrics.get("force_rms_n");
+  EXPECT_LT(wider_n, 0.6 * full_n);
 }
 
 }  // namespace

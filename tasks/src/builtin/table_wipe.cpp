@@ -145,6 +145,7 @@ struct TableWipeConfig {
   double approach_speed = 0.0;
   double approach_max_s = 0.0;
   int kernels = 0;
+  double kernel_overlap = 0.0;
   double k_p = 0.0;
   double k_d = 0.0;
   double k_direct = 0.0;
@@ -257,6 +258,9 @@ ParamBinding<TableWipeConfig> make_binding() {
          "time allowed to find the table; then the run fails");
   b.integer("dmp.kernels", &C::kernels, 25, ParamRange::closed(2, 500),
             "von Mises kernels of the periodic DMP");
+  b.real("dmp.overlap", &C::kernel_overlap, 0.6, ParamRange{0.0, 1.0, true, true}, "",
+         "value at which neighbouring kernels of the periodic DMP cross (wider kernels: a "
+         "smoother path, less ripple at dmp.kernels times the wiping frequency)");
   b.optional_file("dmp.from", &C::dmp_from,
                   "start from this periodic DMP of x and z (the `tandem dmp` JSON format, as "
                   "dmp.save writes it; relative to the working folder) instead of learning one "
@@ -928,6 +932,7 @@ class TableWipeTask final : public BoundTask<TableWipeConfig> {
       estimate = extract_frequency(demo.col(0), dt_s, c.freq_method);
       PeriodicDmpParams dmp_params;
       dmp_params.kernels = c.kernels;
+      dmp_params.kernel_overlap = c.kernel_overlap;
       const Eigen::Index rows = estimate.period_end - estimate.period_begin;
       PeriodicDmpFit fit =
           fit_periodic_dmp(dmp_params, demo.middleRows(estimate.period_begin, rows), dt_s,
