@@ -2,6 +2,7 @@
 
 #include <Eigen/LU>
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -84,12 +85,78 @@ class Reader {
   std::size_t offset_ = 0;
 };
 
+// The orientation bins' directions (a Fibonacci lattice on the sphere), a frame (u, v, d) for
+// each to measure the roll in, and the centre orientation of every bin.
+struct OrientationBins {
+  std::array<Eigen::Vector3d, kDirectionBins> d;
+  std::array<Eigen::Vector3d, kDirectionBins> u;
+  std::array<Eigen::Vector3d, kDirectionBins> v;
+  std::array<Eigen::Matrix3d, kOrientationBins> centre;
+
+  OrientationBins() {
+    const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
+    for (int k = 0; k < kDirectionBins; ++k) {
+      const double z = 1.0 - (2.0 * k + 1.0) / kDirectionBins;
+      const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+      const double phi = golden * k;
+      const auto i = static_cast<std::size_t>(k);
+      d[i] = Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), z);
+      const Eigen::Vector3d helper =
+          std::abs(d[i].z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
+      u[i] = helper.cross(d[i]).normalized();
+      v[i] = d[i].cross(u[i]);
+      for (int s = 0; s < kRollBins; ++s) {
+        const double roll = -std::numbers::pi + (s + 0.5) * 2.0 * std::numbers::pi / kRollBins;
+        Eigen::Matrix3d R;
+        R.col(0) = std::cos(roll) * u[i] + std::sin(roll) * v[i];
+        R.col(2) = d[i];
+        R.col(1) = R.col(2).cross(R.col(0));
+        centre[static_cast<std::size_t>(k * kRollBins + s)] = R;
+      }
+    }
+  }
+};
+
+const OrientationBins& orientation_bins() {
+  static const OrientationBins bins;
+  return bins;
+}
+
 double manipulability_index(const Eigen::Ref<const Eigen::MatrixXd>& J) {
   const Eigen::Matrix3d JJt = J.topRows<3>() * J.topRows<3>().transpose();
   return std::sqrt(std::max(JJt.determinant(), 0.0));
 }
 
 }  // namespace
+
+int orientation_bin(const Eigen::Matrix3d& R_RT) {
+  const OrientationBins& bins = orientation_bins();
+  const Eigen::Vector3d z = R_RT.col(2);
+  int best = 0;
+  double best_dot = -2.0;
+  for (int k = 0; k < kDirectionBins; ++k) {
+    const double dot = bins.d[static_cast<std::size_t>(k)].dot(z);
+    if (dot > best_dot) {
+      best_dot = dot;
+      best = k;
+    }
+  }
+  const auto i = static_cast<std::size_t>(best);
+  const Eigen::Vector3d x = R_RT.col(0);
+  const double roll = std::atan2(x.dot(bins.v[i]), x.dot(bins.u[i]));
+  const int sector = std::clamp(static_cast<int>(std::floor((roll + std::numbers::pi) /
+                                                            (2.0 * std::numbers::pi) * kRollBins)),
+                                0, kRollBins - 1);
+  return best * kRollBins + sector;
+}
+
+const Eigen::Matrix3d& orientation_bin_center(int bin) {
+  if (bin < 0 || bin >= kOrientationBins) {
+    throw InputError("orientation_bin_center: bin " + std::to_string(bin) + " is not in [0, " +
+                     std::to_string(kOrientationBins) + ")");
+  }
+  return orientation_bins().centre[static_cast<std::size_t>(bin)];
+}
 
 void ReachabilityGrid::validate() const {
   if (!(cell_size_m > 0.0) || !std::isfinite(cell_size_m) || !min_corner_m.allFinite() ||
@@ -136,6 +203,7 @@ ReachabilityMap::ReachabilityMap(const ReachabilityGrid& grid, std::string chain
   grid_.validate();
   manipulability_.assign(static_cast<std::size_t>(grid_.num_cells()), 0.0F);
   hits_.assign(static_cast<std::size_t>(grid_.num_cells()), 0U);
+  orientations_.assign(static_cast<std::size_t>(grid_.num_cells()) * kOrientationWords, 0U);
 }
 
 double ReachabilityMap::manipulability_at(const Eigen::Vector3d& p_R) const {
@@ -161,6 +229,53 @@ void ReachabilityMap::add_sample(const Eigen::Vector3d& p_R, double manipulabili
   manipulability_[i] = std::max(manipulability_[i], static_cast<float>(manipulability));
 }
 
+void ReachabilityMap::add_sample(const Eigen::Isometry3d& X_RT, double manipulability) {
+  const int index = grid_.cell_index(X_RT.translation());
+  if (index < 0) {
+    return;
+  }
+  add_sample(Eigen::Vector3d(X_RT.translation()), manipulability);
+  const int bin = orientation_bin(X_RT.linear());
+  orientations_[static_cast<std::size_t>(index) * kOrientationWords +
+                static_cast<std::size_t>(bin / 64)] |= std::uint64_t{1} << (bin % 64);
+}
+
+bool ReachabilityMap::reaches_pose(const Eigen::Isometry3d& X_RT, double tolerance_rad) const {
+  const int index = grid_.cell_index(X_RT.translation());
+  if (index < 0 || hits_[static_cast<std::size_t>(index)] == 0) {
+    return false;
+  }
+  // angle(R_bin^T R) <= tolerance  <=>  (trace(R_bin^T R) - 1) / 2 >= cos(tolerance).
+  const double min_cos = std::cos(std::min(tolerance_rad, std::numbers::pi));
+  const Eigen::Matrix3d& R = X_RT.linear();
+  const OrientationBins& bins = orientation_bins();
+  for (int w = 0; w < kOrientationWords; ++w) {
+    std::uint64_t bits = orientations_[static_cast<std::size_t>(index) * kOrientationWords +
+                                       static_cast<std::size_t>(w)];
+    while (bits != 0) {
+      const int bin = 64 * w + std::countr_zero(bits);
+      bits &= bits - 1;
+      const double trace = bins.centre[static_cast<std::size_t>(bin)].cwiseProduct(R).sum();
+      if (0.5 * (trace - 1.0) >= min_cos) return true;
+    }
+  }
+  return false;
+}
+
+double ReachabilityMap::manipulability_at_pose(const Eigen::Isometry3d& X_RT,
+                                               double tolerance_rad) const {
+  return reaches_pose(X_RT, tolerance_rad) ? manipulability_at(X_RT.translation()) : 0.0;
+}
+
+int ReachabilityMap::cell_orientations(int index) const {
+  int count = 0;
+  for (int w = 0; w < kOrientationWords; ++w) {
+    count += std::popcount(orientations_[static_cast<std::size_t>(index) * kOrientationWords +
+                                         static_cast<std::size_t>(w)]);
+  }
+  return count;
+}
+
 void ReachabilityMap::save(const std::filesystem::path& path) const {
   Writer w;
   w.put_raw(kMagic, sizeof kMagic);
@@ -179,6 +294,7 @@ void ReachabilityMap::save(const std::filesystem::path& path) const {
   w.put(static_cast<std::uint64_t>(manipulability_.size()));
   w.put_raw(manipulability_.data(), manipulability_.size() * sizeof(float));
   w.put_raw(hits_.data(), hits_.size() * sizeof(std::uint32_t));
+  w.put_raw(orientations_.data(), orientations_.size() * sizeof(std::uint64_t));
   write_file_atomically(path, w.bytes());
 }
 
@@ -226,6 +342,8 @@ ReachabilityMap ReachabilityMap::load(const std::filesystem::path& path) {
   r.get_raw(map.manipulability_.data(), map.manipulability_.size() * sizeof(float),
             "the manipulability data");
   r.get_raw(map.hits_.data(), map.hits_.size() * sizeof(std::uint32_t), "the hit counts");
+  r.get_raw(map.orientations_.data(), map.orientations_.size() * sizeof(std::uint64_t),
+            "the orientation bins");
   if (r.remaining() != 0) {
     throw InputError(path.string() + ": " + std::to_string(r.remaining()) +
                      " unexpected bytes after the reachability map data");
@@ -267,8 +385,10 @@ ReachabilityMap build_reachability_map(const RobotModel& model, const KinematicC
     forward_kinematics(model, data, q, chain);
     chain_jacobian(model, data, chain, J);
     // The Jacobian is in B; manipulability is invariant to the frame's rotation.
-    const Eigen::Vector3d p_R = data.R_BL[root].transpose() * (data.p_BL[tip] - data.p_BL[root]);
-    map.add_sample(p_R, manipulability_index(J));
+    Eigen::Isometry3d X_RT = Eigen::Isometry3d::Identity();
+    X_RT.linear() = data.R_BL[root].transpose() * data.R_BL[tip];
+    X_RT.translation() = data.R_BL[root].transpose() * (data.p_BL[tip] - data.p_BL[root]);
+    map.add_sample(X_RT, manipulability_index(J));
   }
   return map;
 }
@@ -379,8 +499,17 @@ std::vector<BasePose> ranked_base_poses(const std::vector<GraspTarget>& targets,
   for_each_base_candidate(query, [&](double x, double y, double yaw) {
     double m = std::numeric_limits<double>::infinity();
     for (const GraspTarget& t : targets) {
-      m = std::min(m,
-                   t.map->manipulability_at(in_root_frame(t.p_WGrasp, x, y, yaw, root_height_m)));
+      const Eigen::Vector3d p_R = in_root_frame(t.p_WGrasp, x, y, yaw, root_height_m);
+      if (t.orientation) {
+        Eigen::Isometry3d X_RT = Eigen::Isometry3d::Identity();
+        X_RT.translation() = p_R;
+        X_RT.linear() =
+            Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * t.R_WGrasp;
+        m = std::min(m, t.map->manipulability_at_pose(X_RT, t.orientation_tolerance_rad));
+      } else {
+        m = std::min(m, t.map->manipulability_at(p_R));
+      }
+      if (!(m > query.min_manipulability)) break;
     }
     if (m > query.min_manipulability) found.push_back(BasePose{true, x, y, yaw, m});
   });

@@ -3,9 +3,14 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <random>
+#include <vector>
 
 #include "input_error_message.hpp"
 #include "tandem/core/input_error.hpp"
@@ -119,16 +124,16 @@ TEST_F(ReachabilityMapTest, CorruptFilesAreInputErrorsNamingTheFile) {
 
   const auto version = temp_path("version.rmap");
   std::string v = bytes;
-  v[8] = 2;  // the u32 version follows the 8-byte magic
+  v[8] = 3;  // the u32 version follows the 8-byte magic
   write_bytes(version, v);
   EXPECT_EQ(message_of([&] { (void)ReachabilityMap::load(version); }),
-            version.string() + ": reachability map version 2, expected version 1");
+            version.string() + ": reachability map version 3, expected version 2");
 
   const auto truncated = temp_path("truncated.rmap");
   write_bytes(truncated, bytes.substr(0, bytes.size() - 10));
   EXPECT_EQ(message_of([&] { (void)ReachabilityMap::load(truncated); }),
             truncated.string() + ": reachability map truncated at byte " +
-                std::to_string(bytes.size() - 10) + " while reading the hit counts (needs " +
+                std::to_string(bytes.size() - 10) + " while reading the orientation bins (needs " +
                 std::to_string(bytes.size()) + " bytes)");
 
   const auto magic = temp_path("magic.rmap");
@@ -176,6 +181,94 @@ TEST_F(ReachabilityMapTest, BestBasePoseLetsIkReachTheGrasp) {
   const IkResult result = solve_ik(model_, data, chain_, X_WGrasp, params, q);
   EXPECT_EQ(result.status, IkStatus::kConverged);
   EXPECT_LT(result.position_error_m, 1e-3);
+}
+
+// The map over orientation too (R 2.2, Simox's 6D maps): for random full poses (a position in a
+// reached cell, any orientation) IK with the 9-dof chain, from four random starts, decides which
+// the arm reaches; the map's orientation bins must predict that far better than the position
+// alone, which says yes to every one of them.
+TEST_F(ReachabilityMapTest, OrientationBinsPredictWhereIkReachesAFullPose) {
+  const ReachabilityMap map = build(300000);
+  RobotData data(model_);
+  const Eigen::VectorXd q0 = model_.neutral_configuration();
+  forward_kinematics(model_, data, q0);
+  const auto root = static_cast<std::size_t>(chain_.root_link.value);
+  Eigen::Isometry3d X_BR = Eigen::Isometry3d::Identity();
+  X_BR.linear() = data.R_BL[root];
+  X_BR.translation() = data.p_BL[root];
+  std::vector<int> reached;
+  for (int i = 0; i < map.grid().num_cells(); ++i) {
+    if (map.cell_hits(i) > 0) reached.push_back(i);
+  }
+  ASSERT_GT(reached.size(), 500U);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  IkParams params;
+  params.max_iterations = 300;
+  params.position_tolerance_m = 5e-3;
+  params.orientation_tolerance_rad = 0.05;
+  int reachable = 0;
+  int predicted = 0;
+  int both = 0;
+  constexpr int kPoses = 300;
+  for (int n = 0; n < kPoses; ++n) {
+    const int cell = reached[static_cast<std::size_t>(unit(rng) * reached.size())];
+    Eigen::Isometry3d X_RT = Eigen::Isometry3d::Identity();
+    X_RT.translation() =
+        map.grid().cell_center(cell) +
+        map.grid().cell_size_m * Eigen::Vector3d(unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5);
+    X_RT.linear() = Eigen::Quaterniond(normal(rng), normal(rng), normal(rng), normal(rng))
+                        .normalized()
+                        .matrix();
+    bool ik = false;
+    for (int start = 0; start < 4 && !ik; ++start) {
+      Eigen::VectorXd q = q0;
+      for (const DofIndex d : chain_.dofs) {
+        const double lo = model_.lower_limits()[d.value];
+        const double hi = model_.upper_limits()[d.value];
+        q[d.value] = lo + (hi - lo) * unit(rng);
+      }
+      ik = solve_ik(model_, data, chain_, X_BR * X_RT, params, q).status == IkStatus::kConverged;
+    }
+    const bool says = map.reaches_pose(X_RT, 0.5);
+    reachable += ik ? 1 : 0;
+    predicted += says ? 1 : 0;
+    both += ik && says ? 1 : 0;
+  }
+  const double base_rate = static_cast<double>(reachable) / kPoses;
+  const double precision = static_cast<double>(both) / predicted;
+  const double recall = static_cast<double>(both) / reachable;
+  SCOPED_TRACE("reachable " + std::to_string(reachable) + ", predicted " +
+               std::to_string(predicted) + ", both " + std::to_string(both));
+  // Measured: 72 of the 300 reachable (24 %); the map says yes to 55, of which 46 are (precision
+  // 0.84), and finds 46 of the 72 (recall 0.64: 300000 samples leave bins of reachable cells
+  // unvisited). The bounds sit 2.5 to 3 binomial standard deviations below.
+  EXPECT_GT(precision, 0.7);
+  EXPECT_GT(precision, base_rate + 0.4);
+  EXPECT_GT(recall, 0.5);
+}
+
+// Orientation bins: every orientation falls in the bin whose centre is nearest to it on the
+// sphere of directions, and no rotation is further than the bin's reach from its centre: the
+// direction within 20 degrees (the 64-point lattice's covering radius, measured over 100000
+// random rotations: 19.4), and a bin's centre falls in its own bin.
+TEST(ReachabilityMap, OrientationBinsCoverEveryRotation) {
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  double worst_rad = 0.0;
+  for (int n = 0; n < 100000; ++n) {
+    const Eigen::Matrix3d R = Eigen::Quaterniond(normal(rng), normal(rng), normal(rng), normal(rng))
+                                  .normalized()
+                                  .matrix();
+    const int bin = orientation_bin(R);
+    ASSERT_GE(bin, 0);
+    ASSERT_LT(bin, kOrientationBins);
+    const Eigen::Matrix3d& C = orientation_bin_center(bin);
+    worst_rad = std::max(worst_rad, std::acos(std::clamp(C.col(2).dot(R.col(2)), -1.0, 1.0)));
+    EXPECT_EQ(orientation_bin(C), bin);
+  }
+  EXPECT_LT(worst_rad, 20.0 * std::numbers::pi / 180.0);
 }
 
 TEST(BasePose, ObstaclesDecideTheSide) {

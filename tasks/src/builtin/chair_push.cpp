@@ -174,6 +174,7 @@ struct ChairPushConfig {
   double max_turn_deg = 0.0;
   int kernels = 0;
   int reach_samples = 0;
+  double reach_orientation_deg = 0.0;
   ImpedanceConfig impedance;
   double platform_stiffness = 0.0;
   double platform_damping = 0.0;
@@ -280,6 +281,10 @@ ParamBinding<ChairPushConfig> make_binding() {
             "Gaussian kernels per DMP DOF (base approach, chair path)");
   b.integer("reach.samples", &C::reach_samples, 200000, ParamRange::closed(1000, 10000000),
             "configurations sampled for each arm's reachability map (an asset, seed fixed)");
+  b.real("reach.orientation_deg", &C::reach_orientation_deg, 30.0, ParamRange::closed(0.0, 180.0),
+         "deg",
+         "a base pose counts only if each hand's reachability map reached its grasp orientation "
+         "within this angle (the 6D map's orientation bins); 0: position only");
   b.include(&C::impedance, impedance_binding("impedance", {1000.0, 1000.0, 40.0, 80.0, 12.0}));
   b.real("platform.stiffness_n_per_m", &C::platform_stiffness, 40000.0, positive, "N/m",
          "platform x and y servo stiffness");
@@ -1786,7 +1791,13 @@ class ChairPushTask final : public BoundTask<ChairPushConfig> {
                               Eigen::Vector3d::UnitZ())
                 .toRotationMatrix() *
             R_PH[a];
-        if (option.hands[a]) targets.push_back({maps[a].get(), grasp_W[a].translation()});
+        if (option.hands[a]) {
+          GraspTarget target{maps[a].get(), grasp_W[a].translation()};
+          target.orientation = c.reach_orientation_deg > 0.0;
+          target.R_WGrasp = grasp_W[a].linear();
+          target.orientation_tolerance_rad = c.reach_orientation_deg * kDegToRad;
+          targets.push_back(target);
+        }
       }
       const std::vector<BasePose> ranked = ranked_base_poses(targets, query, root_z, 40);
       // The first candidate whose hands' full poses (position and orientation) IK reaches with

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -27,17 +28,33 @@ struct ReachabilityGrid {
   Eigen::Vector3d cell_center(int index) const;
 };
 
-/// Reachability map of one chain (R 2.2, Fig 2.4): per grid cell the largest manipulability
-/// index sqrt(det(J_v J_v^T)) [m^3] (J_v the translational rows of the chain Jacobian) among
-/// the sampled configurations whose tip fell into the cell, and the number of such samples.
+/// The orientation bins of a 6D reachability map: the tip's z axis (its approach direction) goes
+/// to the nearest of kDirectionBins directions spread evenly over the sphere (a Fibonacci
+/// lattice: every direction within 20 degrees of one), and the turn of its x axis about it to one of kRollBins
+/// sectors of 45 degrees; kOrientationBins = 512 in all.
+inline constexpr int kDirectionBins = 64;
+inline constexpr int kRollBins = 8;
+inline constexpr int kOrientationBins = kDirectionBins * kRollBins;
+/// The bin of a tip orientation R_RT (in the chain root frame R).
+int orientation_bin(const Eigen::Matrix3d& R_RT);
+/// The orientation at the centre of a bin (its direction, its sector's middle).
+const Eigen::Matrix3d& orientation_bin_center(int bin);
+
+/// Reachability map of one chain over the tip's position and orientation, as Simox's 6D maps
+/// (R 2.2, Fig 2.4): per position cell of the grid the largest manipulability index
+/// sqrt(det(J_v J_v^T)) [m^3] (J_v the translational rows of the chain Jacobian) among the
+/// sampled configurations whose tip fell into the cell, the number of such samples, and which
+/// orientation bins (orientation_bin) they reached.
 ///
-/// File format (little-endian), version 1: 8-byte magic `TNDMRMAP`, u32 version, u64 model
+/// File format (little-endian), version 2: 8-byte magic `TNDMRMAP`, u32 version, u64 model
 /// fingerprint, u32 length + chain name, u32 length + root link name, 3 f64 min corner [m],
 /// f64 cell size [m], 3 i32 cell counts, u64 sample count, u64 cell count, then f32
-/// manipulability per cell and u32 hits per cell.
+/// manipulability per cell, u32 hits per cell and per cell kOrientationBins / 64 u64 words of
+/// reached orientation bins (bit b of word w: bin 64 w + b).
 class ReachabilityMap {
  public:
-  static constexpr std::uint32_t kVersion = 1;
+  static constexpr std::uint32_t kVersion = 2;
+  static constexpr int kOrientationWords = kOrientationBins / 64;
 
   ReachabilityMap(const ReachabilityGrid& grid, std::string chain_name, std::string root_link_name,
                   std::uint64_t model_fingerprint, std::uint64_t num_samples);
@@ -56,8 +73,17 @@ class ReachabilityMap {
   std::uint32_t cell_hits(int index) const { return hits_[static_cast<std::size_t>(index)]; }
   /// Number of cells reached by at least one sample.
   int reached_cells() const;
-  /// Adds one sample: the tip position p_R and its manipulability.
+  /// Adds one sample: the tip position p_R and its manipulability (no orientation).
   void add_sample(const Eigen::Vector3d& p_R, double manipulability);
+  /// Adds one sample: the tip pose X_RT, its orientation's bin too.
+  void add_sample(const Eigen::Isometry3d& X_RT, double manipulability);
+  /// Whether a sample reached the cell of X_RT's position with an orientation whose bin centre
+  /// is within `tolerance_rad` of X_RT's (the angle of R_bin^T R_RT).
+  bool reaches_pose(const Eigen::Isometry3d& X_RT, double tolerance_rad) const;
+  /// The cell's manipulability where reaches_pose(X_RT, tolerance_rad), else 0.
+  double manipulability_at_pose(const Eigen::Isometry3d& X_RT, double tolerance_rad) const;
+  /// Number of orientation bins reached in a cell.
+  int cell_orientations(int index) const;
 
   /// Writes the map (atomically); throws InputError naming the path if it cannot.
   void save(const std::filesystem::path& path) const;
@@ -73,10 +99,11 @@ class ReachabilityMap {
   std::uint64_t num_samples_ = 0;
   std::vector<float> manipulability_;
   std::vector<std::uint32_t> hits_;
+  std::vector<std::uint64_t> orientations_;  // kOrientationWords per cell
 };
 
 /// Samples num_samples configurations of the chain dofs uniformly inside their limits (the
-/// other dofs keep q_rest, size num_dofs), and records the tip position in the chain root frame
+/// other dofs keep q_rest, size num_dofs), and records the tip pose in the chain root frame
 /// with its manipulability. Randomness only from rng.
 ReachabilityMap build_reachability_map(const RobotModel& model, const KinematicChain& chain,
                                        const ReachabilityGrid& grid, std::uint64_t num_samples,
@@ -129,14 +156,20 @@ struct BasePose {
 /// candidate reaches the grasp.
 BasePose best_base_pose(const ReachabilityMap& map, const BasePoseQuery& query);
 
-/// One hand of a multi-hand grasp: the map of its chain and its grasp point in W [m].
+/// One hand of a multi-hand grasp: the map of its chain and its grasp point in W [m], and, when
+/// `orientation` is set, the hand's orientation there (the tip frame's, in W): the map must then
+/// have reached it within `orientation_tolerance_rad` too.
 struct GraspTarget {
   const ReachabilityMap* map = nullptr;
   Eigen::Vector3d p_WGrasp = Eigen::Vector3d::Zero();
+  bool orientation = false;
+  Eigen::Matrix3d R_WGrasp = Eigen::Matrix3d::Identity();
+  double orientation_tolerance_rad = 0.5;
 };
 
 /// The collision-free, admissible base poses (chain root frames R in W; every map's chain
-/// roots at the same link) from which every target's hand reaches its grasp point, ranked by
+/// roots at the same link) from which every target's hand reaches its grasp point (and, where
+/// the target says so, its orientation), ranked by
 /// their smallest map manipulability over the targets, best first, at most `max_count` of them
 /// (R 2.2: a one- or two-handed grasp, "maximal manipulability without violating collision
 /// constraints"). The search centres on query.p_WGrasp (its z is ignored); a candidate's z in R
