@@ -8,7 +8,7 @@ find_package(Boost 1.74 REQUIRED)
 # make_<name>_task(), and the one line that registers it (the generated tandem_builtin_tasks.inc
 # lists the factories for builtin_tasks.cpp).
 set(tandem_builtin_tasks moving_contact force_adapt coaching lwr_pair box_carry carpet_carry
-    table_wipe chair_push surface_follow pot_stir)
+    table_wipe chair_push surface_follow pot_stir pedal_crank)
 set(tandem_builtin_task_sources)
 set(tandem_builtin_task_lines "")
 foreach(task IN LISTS tandem_builtin_tasks)
