@@ -32,8 +32,6 @@
 // |mean speed - Omega| / Omega.
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <memory>
 #include <numbers>
@@ -77,8 +75,8 @@ const ChoiceTable<ForceEstimate> kEstimates{{"spring", ForceEstimate::kSpring},
 // its back face this far ahead of the TCP along x.
 constexpr double kPaddleThicknessM = 0.01;
 constexpr double kPaddleWidthM = 0.08;
-constexpr double kPaddleHeightM = 0.4;
-constexpr double kPaddleGapM = 0.02;
+constexpr double kPaddleHeightM = 0.24;
+constexpr double kPaddleGapM = 0.07;
 constexpr double kPaddleMassKg = 0.05;
 // The paddle's face from the TCP along x of W.
 constexpr double kFaceAheadM = kPaddleGapM + kPaddleThicknessM;
@@ -128,7 +126,7 @@ ParamBinding<PedalCrankConfig> make_binding() {
   const auto non_negative = ParamRange::non_negative();
   ParamBinding<C> b;
   b.include(&C::world, world_binding(WorldConfig{1e-3, 10, 500.0}, true));
-  b.choice("robots", &C::robots, kRobots, Robots::kArmar3,
+  b.choice("robots", &C::robots, kRobots, Robots::kLwrPair,
            "ARMAR-III's two arms, or two KUKA LWRs side by side");
   b.integer("periods", &C::periods, 25, ParamRange::closed(2, 1000), "crank periods simulated");
   b.real("dmp.frequency_hz", &C::frequency_hz, 0.5, ParamRange::closed(0.1, 2.0), "Hz",
@@ -608,12 +606,6 @@ class PedalCrankTask final : public BoundTask<PedalCrankConfig> {
     const Eigen::Vector3d middle = 0.5 * (tcp0[0] + tcp0[1]);
     layout.centre_W = Eigen::Vector3d(middle.x() + c.pedal_radius_m + kFaceAheadM + c.forward_m,
                                       0.0, middle.z());
-    if (std::getenv("PEDAL_DEBUG")) {
-      for (int a = 0; a < 2; ++a) {
-        std::fprintf(stderr, "tcp0[%d] = %g %g %g\nR=\n", a, tcp0[a].x(), tcp0[a].y(), tcp0[a].z());
-        for (int r = 0; r < 3; ++r) std::fprintf(stderr, "  %g %g %g\n", layout.R_WT[a](r,0), layout.R_WT[a](r,1), layout.R_WT[a](r,2));
-      }
-    }
     refuse_out_of_reach(c, layout, models, X_WB, q_start, specs);
 
     // The arms start where their paths begin (inverse kinematics from the start configuration).
@@ -637,7 +629,11 @@ class PedalCrankTask final : public BoundTask<PedalCrankConfig> {
       for (int a = 0; a < 2; ++a) arms_world->set_robot_configuration(a, q0[a]);
     }
     for (int a = 0; a < 2; ++a) {
-      const Eigen::Vector3d tcp = arms_world->tcp_pose(a).translation();
+      // The orientation the hand holds is the one it starts with (the inverse kinematics keeps
+      // the start configuration's within its tolerance).
+      const Eigen::Isometry3d X_WTcp = arms_world->tcp_pose(a);
+      layout.R_WT[a] = X_WTcp.linear();
+      const Eigen::Vector3d tcp = X_WTcp.translation();
       Eigen::Isometry3d X_WPaddle = Eigen::Isometry3d::Identity();
       X_WPaddle.translation() = tcp + Eigen::Vector3d(kPaddleGapM + 0.5 * kPaddleThicknessM, 0, 0);
       ContactMaterial material;
@@ -662,6 +658,10 @@ class PedalCrankTask final : public BoundTask<PedalCrankConfig> {
     X_WAxle.translation() = layout.centre_W;
     const MultiBodyHandle crank = w.add_multibody(crank_model, X_WAxle, true, "crank",
                                                   pedal_material);
+
+    // The crank turns at the DMPs' speed when the hands begin (from rest, pushes along x alone
+    // rock it about its top instead of passing the dead points).
+    w.multibody(crank).set_joint_velocities(Eigen::VectorXd::Constant(1, omega));
 
     std::unique_ptr<PedalController> arms[2];
     PeriodicDmpParams dmp_params;
@@ -709,12 +709,12 @@ class PedalCrankTask final : public BoundTask<PedalCrankConfig> {
   }
   static Eigen::VectorXd start_configuration(const PedalCrankConfig& c, const RobotModel& model) {
     if (c.robots == Robots::kArmar3) {
+      // The forearms forward, the arms nearer the body than the tasks' common start: there the
+      // hands are at the edge of their workspace and reach no pedal circle.
       Eigen::VectorXd q = armar3_start_configuration(model);
-      if (const char* e = std::getenv("PEDAL_Q")) {
-        std::istringstream in(e);
-        std::string name;
-        double v;
-        while (in >> name >> v) q[model.dof_index(name).value] = v;
+      for (const char* side : {"right", "left"}) {
+        q[model.dof_index(std::string(side) + "_elbow").value] = -1.5;
+        q[model.dof_index(std::string(side) + "_shoulder2").value] = 0.1;
       }
       return q;
     }
@@ -765,6 +765,7 @@ class PedalCrankTask final : public BoundTask<PedalCrankConfig> {
     X_WTarget.linear() = R_WT;
     X_WTarget.translation() = target;
     IkParams ik;
+    ik.max_iterations = 200;
     ik.position_tolerance_m = 1e-3;
     ik.orientation_tolerance_rad = 0.05;
     const IkResult r =
@@ -800,7 +801,7 @@ class PedalCrankTask final : public BoundTask<PedalCrankConfig> {
     if (all_reach(c.radius_m, &miss)) return;
     double lo = 0.0;
     double hi = c.radius_m;
-    for (int i = 0; i < 12; ++i) {
+    for (int i = 0; i < 8; ++i) {
       const double mid = 0.5 * (lo + hi);
       (all_reach(mid, nullptr) ? lo : hi) = mid;
     }
