@@ -11,18 +11,24 @@
 // pedal above the axle moves forward, so a push along +x drives the crank there and brakes it
 // below the axle; the reference force is a sine in counter-phase,
 //   F_des,a(phi) = F_0 + A cos(phi + a pi),
-// whose difference between the arms drives the crank on average by A R.
+// whose difference between the arms drives the crank on average by A R. The crank is a flywheel
+// (`crank.inertia_kg_m2`) started at the DMPs' speed, with a light load (friction and damping):
+// the arms keep it at Omega while the crank leads their phase a little, where the reference's
+// torque meets the load (a load near A R, or a light crank, stalls it under the feedback alone:
+// pushes along x alone cannot carry it through the dead points once it lags).
 //
 // Each arm's DMP (x, y, z of its TCP in W) is fitted to a demonstration that follows its pedal's
 // circle exactly in z and with too small an amplitude in x (`dmp.x_amplitude_fraction` of the
 // radius), so that it does not keep contact (P2 IV-A). Its coupling acts on x at velocity level
 // (P2 eq 6-8), C = k (F_des - F) [+ c_ff(phi)], with F the force estimate of the virtual spring
-// to its pedal (P2 eq 9), F = k_env (x_face - x_pedal) from the hand's and the pedal's measured
-// positions (the pedal's contact stiffness is k_env, so while touching it is the contact force)
-// plus uniform noise of half width `noise.force_n`; `force.estimate=wrist` uses the wrist
-// sensor's x reading instead. `fb` uses the feedback alone, `fb+ff` adds the feed-forward of
-// plug-in repetitive control (P2 eq 12-14) encoded over the phase by ILWR (P2 eq 11), learning
-// from `learn.start_s` on; `none` is the DMP alone.
+// to its pedal (P2 eq 9), F = k_env (x_face - x_pedal) from the hand's measured TCP and the
+// pedal's measured position (the pedal's contact stiffness is k_env, so while touching it is the
+// contact force; apart it is negative, the gap times k_env) plus uniform noise of half width
+// `noise.force_n`; `force.estimate=commanded` puts the DMP's commanded hand in the spring
+// instead (P2's perfectly tracking R1 = 1), which the arm's tracking lag makes a poor estimate.
+// `fb` uses the feedback alone, `fb+ff` adds the feed-forward of plug-in repetitive control (P2 eq
+// 12-14) encoded over the phase by ILWR (P2 eq 11), learning from `learn.start_s` on; `none` is the
+// DMP alone.
 //
 // Metrics per period (`cycles`): `<arm>_force_rms_n` (the true contact force's error from the
 // reference), `<arm>_contact_fraction` (ticks with the paddle pressing the pedal by more than
@@ -63,19 +69,19 @@ namespace {
 
 enum class Controller { kFbFf, kFb, kNone };
 enum class Robots { kArmar3, kLwrPair };
-enum class ForceEstimate { kSpring, kWrist };
+enum class ForceEstimate { kCommanded, kMeasured };
 
 const ChoiceTable<Controller> kControllers{
     {"fb+ff", Controller::kFbFf}, {"fb", Controller::kFb}, {"none", Controller::kNone}};
 const ChoiceTable<Robots> kRobots{{"armar3", Robots::kArmar3}, {"lwr-pair", Robots::kLwrPair}};
-const ChoiceTable<ForceEstimate> kEstimates{{"spring", ForceEstimate::kSpring},
-                                            {"wrist", ForceEstimate::kWrist}};
+const ChoiceTable<ForceEstimate> kEstimates{{"commanded", ForceEstimate::kCommanded},
+                                            {"measured", ForceEstimate::kMeasured}};
 
 // The paddle on each hand: a plate of this thickness (along x of W), width (y) and height (z),
 // its back face this far ahead of the TCP along x.
 constexpr double kPaddleThicknessM = 0.01;
 constexpr double kPaddleWidthM = 0.08;
-constexpr double kPaddleHeightM = 0.24;
+constexpr double kPaddleHeightM = 0.4;
 constexpr double kPaddleGapM = 0.07;
 constexpr double kPaddleMassKg = 0.05;
 // The paddle's face from the TCP along x of W.
@@ -104,7 +110,7 @@ struct PedalCrankConfig {
   double x_amplitude_fraction = 0.0;
   double force_mean_n = 0.0;
   double force_amplitude_n = 0.0;
-  ForceEstimate estimate = ForceEstimate::kSpring;
+  ForceEstimate estimate = ForceEstimate::kCommanded;
   double noise_force_n = 0.0;
   double fb_k_m_per_n = 0.0;
   double rc_k = 0.0;
@@ -133,20 +139,20 @@ ParamBinding<PedalCrankConfig> make_binding() {
          "frequency Omega / 2 pi of both DMPs, the crank's intended speed");
   b.real("crank.radius_m", &C::radius_m, 0.08, positive, "m",
          "distance of each pedal from the axle (refused beyond the hands' reach)");
-  b.real("crank.friction_nm", &C::friction_nm, 0.15, non_negative, "N m",
+  b.real("crank.friction_nm", &C::friction_nm, 0.02, non_negative, "N m",
          "Coulomb friction of the crank's axle");
-  b.real("crank.damping_nms_per_rad", &C::damping_nms_per_rad, 0.03, non_negative, "N m s/rad",
+  b.real("crank.damping_nms_per_rad", &C::damping_nms_per_rad, 0.01, non_negative, "N m s/rad",
          "viscous damping of the crank's axle");
-  b.real("crank.inertia_kg_m2", &C::inertia_kg_m2, 0.1, positive, "kg m^2",
+  b.real("crank.inertia_kg_m2", &C::inertia_kg_m2, 0.5, positive, "kg m^2",
          "the crank's moment of inertia about its axle");
   b.real("crank.forward_m", &C::forward_m, 0.0, ParamRange::closed(-0.3, 0.3), "m",
          "axle this far ahead (x of W) of the pedals' contact with the hands at their start");
   b.real("pedal.radius_m", &C::pedal_radius_m, 0.025, ParamRange::closed(0.005, 0.1), "m",
          "radius of each pedal (a sphere)");
-  b.real("spring.stiffness_n_per_m", &C::spring_n_per_m, 900.0, positive, "N/m",
-         "k_env of the virtual spring from the commanded hand to its pedal (P2 eq 9); the "
-         "impedance in series with the pedal's contact is about 900 N/m");
-  b.real("pedal.stiffness_n_per_m", &C::pedal_stiffness_n_per_m, 1e4, positive, "N/m",
+  b.real("spring.stiffness_n_per_m", &C::spring_n_per_m, 2000.0, positive, "N/m",
+         "k_env of the virtual spring from the hand's paddle to its pedal (P2 eq 9); equal to "
+         "pedal.stiffness_n_per_m, it is the contact force while they touch");
+  b.real("pedal.stiffness_n_per_m", &C::pedal_stiffness_n_per_m, 2000.0, positive, "N/m",
          "contact stiffness between a paddle and its pedal");
   b.real("pedal.damping_n_s_per_m", &C::pedal_damping_n_s_per_m, 150.0, non_negative, "N s/m",
          "contact damping between a paddle and its pedal");
@@ -154,20 +160,20 @@ ParamBinding<PedalCrankConfig> make_binding() {
          "friction between a paddle and its pedal");
   b.integer("dmp.kernels", &C::kernels, 25, ParamRange::closed(2, 500),
             "von Mises kernels of each DMP and of c_ff");
-  b.real("dmp.x_amplitude_fraction", &C::x_amplitude_fraction, 0.6, ParamRange::closed(0.0, 1.5),
+  b.real("dmp.x_amplitude_fraction", &C::x_amplitude_fraction, 0.8, ParamRange::closed(0.0, 1.5),
          "", "the demonstration's x amplitude as a fraction of crank.radius_m (1: the pedal's)");
   b.real("force.mean_n", &C::force_mean_n, 8.0, ParamRange::closed(0.0, 100.0), "N",
          "F_0, mean of each arm's reference force along x");
-  b.real("force.amplitude_n", &C::force_amplitude_n, 3.0, ParamRange::closed(0.0, 100.0), "N",
+  b.real("force.amplitude_n", &C::force_amplitude_n, 2.0, ParamRange::closed(0.0, 100.0), "N",
          "A, amplitude of the sinusoidal reference, in counter-phase between the arms");
-  b.choice("force.estimate", &C::estimate, kEstimates, ForceEstimate::kSpring,
-           "the force the coupling sees: the virtual spring to the pedal (P2 eq 9) or the wrist "
-           "sensor's x reading");
+  b.choice("force.estimate", &C::estimate, kEstimates, ForceEstimate::kMeasured,
+           "the hand's position in the virtual spring of P2 eq 9: the DMP's command (P2's R1 = 1) "
+           "or the measured TCP");
   b.real("noise.force_n", &C::noise_force_n, 0.5, ParamRange::closed(0.0, 50.0), "N",
          "half width of the uniform noise on each force estimate");
-  b.real("fb.k", &C::fb_k_m_per_n, 0.05, non_negative, "m/N",
+  b.real("fb.k", &C::fb_k_m_per_n, 0.03, non_negative, "m/N",
          "feedback gain k of c_fb = k (F_des - F) (P2 eq 8)");
-  b.real("rc.k_rc", &C::rc_k, 0.05, positive, "m/N",
+  b.real("rc.k_rc", &C::rc_k, 0.02, positive, "m/N",
          "learning gain L = k_RC of repetitive control (P2 eq 12)");
   b.real("rc.epsilon", &C::rc_epsilon, 0.7, {0.0, 1.0, true, false}, "",
          "robustness factor epsilon of the Q filter (P2 eq 13; 0.7 on the robot)");
@@ -184,8 +190,8 @@ ParamBinding<PedalCrankConfig> make_binding() {
   b.integer("metric.last_periods", &C::last_periods, 5, ParamRange::closed(1, 1000),
             "the overall metrics are over this many last periods");
   b.include(&C::impedance, impedance_binding("impedance", {1000.0, 1000.0, 100.0, 80.0, 2.0}));
-  b.real("goal.contact_fraction", &C::goal_contact_fraction, 0.95, ParamRange::closed(0.0, 1.0),
-         "", "goal: each paddle touches its pedal over at least this of the last periods");
+  b.real("goal.contact_fraction", &C::goal_contact_fraction, 0.95, ParamRange::closed(0.0, 1.0), "",
+         "goal: each paddle touches its pedal over at least this of the last periods");
   b.real("goal.speed_error", &C::goal_speed_error, 0.05, positive, "",
          "goal: the crank's mean speed over the last periods within this fraction of Omega");
   return b;
@@ -251,7 +257,7 @@ double reference_force_n(const PedalCrankConfig& c, int a, double phase_rad) {
 }
 
 // The Bullet world with the crank's sensing: each arm's force estimate replaces the x of its
-// wrist reading before its controller sees it.
+// wrist reading before its controller sees it (F_env_W's x).
 class CrankWorld final : public EpisodeWorld {
  public:
   CrankWorld(std::unique_ptr<BulletArmsWorld> arms, const PedalCrankConfig& c,
@@ -275,12 +281,12 @@ class CrankWorld final : public EpisodeWorld {
     const MultiBody& crank = w.multibody(crank_);
     pedal_W_[arm] = crank.link_pose(1) * p_LPedal_[arm];
     // P2 eq 9 with the hand's commanded position as y_r1 (P2's perfectly tracking R1 = 1): the
-    // command of the last tick, the measured TCP before the first.
-    const double hand_x_m = commanded_[arm] ? commanded_x_m_[arm] : o.X_WTcp.translation().x();
+    // command of the last tick, the measured TCP before the first; or the measured TCP.
+    const bool commanded = c_.estimate == ForceEstimate::kCommanded && commanded_[arm];
+    const double hand_x_m = commanded ? commanded_x_m_[arm] : o.X_WTcp.translation().x();
     const double face_x_m = hand_x_m + kFaceAheadM;
     const double pedal_back_x_m = pedal_W_[arm].x() - c_.pedal_radius_m;
-    const double spring_n = c_.spring_n_per_m * (face_x_m - pedal_back_x_m);
-    const double base_n = c_.estimate == ForceEstimate::kSpring ? spring_n : o.F_env_W[0];
+    const double base_n = c_.spring_n_per_m * (face_x_m - pedal_back_x_m);
     estimate_n_[arm] = base_n + uniform_symmetric(noise_, c_.noise_force_n);
     o.F_env_W[0] = estimate_n_[arm];
   }
@@ -296,7 +302,10 @@ class CrankWorld final : public EpisodeWorld {
   // After the tick's physics: the contact forces and the crank's state.
   // The paddle's push on its pedal along +x of W.
   double contact_force_n(int arm) const {
-    return -arms_->scene().world().contact_between(paddles_[arm], BodyRef(crank_, 1)).force_on_a_W.x();
+    return -arms_->scene()
+                .world()
+                .contact_between(paddles_[arm], BodyRef(crank_, 1))
+                .force_on_a_W.x();
   }
   double crank_speed_rad_s() {
     arms_->scene().world().multibody(crank_).joint_velocities(qdot_);
@@ -426,9 +435,9 @@ class PedalHooks final : public EpisodeHooks {
         trace_(trace),
         world_(world),
         arm_{&right, &left},
-        cycles_(c.periods, {"right_force_rms_n", "left_force_rms_n", "right_contact_fraction",
-                            "left_contact_fraction", "crank_speed_rad_s",
-                            "crank_speed_ripple_rad_s"}) {
+        cycles_(c.periods,
+                {"right_force_rms_n", "left_force_rms_n", "right_contact_fraction",
+                 "left_contact_fraction", "crank_speed_rad_s", "crank_speed_ripple_rad_s"}) {
     for (int a = 0; a < 2; ++a) {
       const std::string p = kArmNames[a];
       col_[a][0] = trace.add_column(p + "_tcp_x_m");
@@ -452,8 +461,8 @@ class PedalHooks final : public EpisodeHooks {
       const PedalController& arm = *arm_[a];
       const double contact_n = world_.contact_force_n(a);
       if (!std::isfinite(arm.measured_n()) || std::abs(arm.measured_n()) > kDivergedForceN) {
-        return Status::diverged(std::string(kArmNames[a]) + " force estimate at t=" +
-                                format_double(o.time_s) + " s");
+        return Status::diverged(std::string(kArmNames[a]) +
+                                " force estimate at t=" + format_double(o.time_s) + " s");
       }
       if (recording) {
         trace_.set(col_[a][0], arm.tcp_W().x());
@@ -604,8 +613,8 @@ class PedalCrankTask final : public BoundTask<PedalCrankConfig> {
     // 0 is at the top and pedal 1 at the bottom, both at the axle's x, where the paddles touch
     // them with the hands at their start x).
     const Eigen::Vector3d middle = 0.5 * (tcp0[0] + tcp0[1]);
-    layout.centre_W = Eigen::Vector3d(middle.x() + c.pedal_radius_m + kFaceAheadM + c.forward_m,
-                                      0.0, middle.z());
+    layout.centre_W =
+        Eigen::Vector3d(middle.x() + c.pedal_radius_m + kFaceAheadM + c.forward_m, 0.0, middle.z());
     refuse_out_of_reach(c, layout, models, X_WB, q_start, specs);
 
     // The arms start where their paths begin (inverse kinematics from the start configuration).
@@ -616,8 +625,8 @@ class PedalCrankTask final : public BoundTask<PedalCrankConfig> {
       reaches(*models[a], specs[static_cast<std::size_t>(a)], X_WB[a], layout.R_WT[a], target,
               q0[a]);
     }
-    auto arms_world = std::make_unique<BulletArmsWorld>(
-        build_scene(scene_spec(c), *context.assets), specs);
+    auto arms_world =
+        std::make_unique<BulletArmsWorld>(build_scene(scene_spec(c), *context.assets), specs);
     World& w = arms_world->scene().world();
     BodyHandle paddles[2];
     if (c.robots == Robots::kArmar3) {
@@ -650,14 +659,14 @@ class PedalCrankTask final : public BoundTask<PedalCrankConfig> {
     pedal_material.friction = c.pedal_friction;
     pedal_material.contact_stiffness_n_per_m = c.pedal_stiffness_n_per_m;
     pedal_material.contact_damping_n_s_per_m = c.pedal_damping_n_s_per_m;
-    const UrdfModel crank_model = parse_urdf(
-        crank_urdf(c, layout.pedal_y_m[0] - layout.centre_W.y(),
-                   layout.pedal_y_m[1] - layout.centre_W.y()),
-        "pedal-crank's crank");
+    const UrdfModel crank_model =
+        parse_urdf(crank_urdf(c, layout.pedal_y_m[0] - layout.centre_W.y(),
+                              layout.pedal_y_m[1] - layout.centre_W.y()),
+                   "pedal-crank's crank");
     Eigen::Isometry3d X_WAxle = Eigen::Isometry3d::Identity();
     X_WAxle.translation() = layout.centre_W;
-    const MultiBodyHandle crank = w.add_multibody(crank_model, X_WAxle, true, "crank",
-                                                  pedal_material);
+    const MultiBodyHandle crank =
+        w.add_multibody(crank_model, X_WAxle, true, "crank", pedal_material);
 
     // The crank turns at the DMPs' speed when the hands begin (from rest, pushes along x alone
     // rock it about its top instead of passing the dead points).
@@ -674,8 +683,7 @@ class PedalCrankTask final : public BoundTask<PedalCrankConfig> {
       arms[a] = std::make_unique<PedalController>(
           c, kind, a, fit_periodic_dmp(dmp_params, demo, dt_s, omega), layout.R_WT[a], dt_s);
     }
-    CrankWorld world(std::move(arms_world), c, crank, paddles,
-                     context.streams[RngStream::kNoise]);
+    CrankWorld world(std::move(arms_world), c, crank, paddles, context.streams[RngStream::kNoise]);
     PedalHooks hooks(c, context.trace, world, *arms[0], *arms[1]);
     ArmController* const controllers[] = {arms[0].get(), arms[1].get()};
 
@@ -808,9 +816,9 @@ class PedalCrankTask final : public BoundTask<PedalCrankConfig> {
     std::ostringstream limit;
     limit.precision(3);
     limit << lo;
-    throw InputError("crank.radius_m = " + format_double(c.radius_m) + " is out of reach: " +
-                     miss + "; at this place the hands follow pedals up to crank.radius_m = " +
-                     limit.str() + " m");
+    throw InputError(
+        "crank.radius_m = " + format_double(c.radius_m) + " is out of reach: " + miss +
+        "; at this place the hands follow pedals up to crank.radius_m = " + limit.str() + " m");
   }
 };
 
