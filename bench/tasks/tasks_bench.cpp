@@ -118,6 +118,11 @@ BENCHMARK(BM_SurfaceFollowRrilc)->Unit(benchmark::kMillisecond);
 void BM_PotStirRrrc(benchmark::State& state) { run_bullet(state, "pot-stir", "rrrc", {}); }
 BENCHMARK(BM_PotStirRrrc)->Unit(benchmark::kMillisecond);
 
+// pedal-crank's 25 periods (50 s simulated) with fb+ff: two LWRs, the crank multibody, the
+// paddles' contacts with the pedals.
+void BM_PedalCrankFbFf(benchmark::State& state) { run_bullet(state, "pedal-crank", "fb+ff", {}); }
+BENCHMARK(BM_PedalCrankFbFf)->Unit(benchmark::kMillisecond);
+
 // One tick of a lossy, delayed channel: send, then receive.
 void BM_PeerChannelTick(benchmark::State& state) {
   std::mt19937_64 rng(1);
