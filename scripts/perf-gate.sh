@@ -36,6 +36,7 @@ readonly drivers=(
   "task_chair_push|drive_task_episode|chair-push chair-control grasp.hands=right chair.speed_m_s=0.5 robot.speed_m_s=0.8 phase.reach_s=0.5 phase.settle_s=0 phase.release_s=0"
   "task_surface_follow|drive_task_episode|surface-follow rrilc cycles=1 path.settle_s=0.2 path.speed_m_per_s=0.3"
   "task_pot_stir|drive_task_episode|pot-stir rrrc cycles=2 period_s=1"
+  "task_pedal_crank|drive_task_episode|pedal-crank fb+ff periods=2"
 )
 
 usage() {

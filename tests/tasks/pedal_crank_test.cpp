@@ -1,7 +1,7 @@
-// pedal-crank (P2 IV-A, Fig 5-6): two LWRs push the two pedals of a crank in counter-phase, each
-// under its own periodic DMP whose x amplitude is too small to keep contact. The claims are
-// tested at the defaults and at the other settings where they hold; tasks/README.md lists where
-// they stop holding (and ARMAR-III, where they do not hold yet).
+// pedal-crank (P2 IV-A, Fig 5-6): two arms (ARMAR-III's, or two LWRs) push the two pedals of a
+// crank in counter-phase, each under its own periodic DMP whose x amplitude is too small to keep
+// contact. The claims are tested at the defaults of both robots and, on the LWRs, at the other
+// settings where they hold; tasks/README.md lists where they stop holding.
 #include <gtest/gtest.h>
 
 #include <map>
@@ -34,16 +34,27 @@ std::string describe(const RunOutcome& o) {
          std::to_string(m.get("crank_speed_rad_s")) + " rad/s";
 }
 
-// The DMP alone (x amplitude 0.8 of the radius) loses its pedal in every period, both arms.
+const std::map<std::string, std::string> kLwr = {{"robots", "lwr-pair"}};
+
+std::map<std::string, std::string> with(std::map<std::string, std::string> settings,
+                                        const std::map<std::string, std::string>& more) {
+  settings.insert(more.begin(), more.end());
+  return settings;
+}
+
+// The DMP alone (x amplitude 0.8 of the radius) loses its pedal in every period, both arms, both
+// robots.
 TEST(PedalCrank, DmpAloneLosesContactEveryPeriod) {
-  const RunOutcome none = run_crank("none");
-  ASSERT_EQ(none.result.cycles.size(), 25U) << describe(none);
-  for (const MetricSet& period : none.result.cycles) {
-    EXPECT_LT(period.get("right_contact_fraction"), 0.95) << describe(none);
-    EXPECT_LT(period.get("left_contact_fraction"), 0.95) << describe(none);
+  for (const auto& robots : {std::map<std::string, std::string>{}, kLwr}) {
+    const RunOutcome none = run_crank("none", robots);
+    ASSERT_EQ(none.result.cycles.size(), 25U) << describe(none);
+    for (const MetricSet& period : none.result.cycles) {
+      EXPECT_LT(period.get("right_contact_fraction"), 0.95) << describe(none);
+      EXPECT_LT(period.get("left_contact_fraction"), 0.95) << describe(none);
+    }
+    EXPECT_EQ(none.result.metrics.get("periods_contact_lost"), 25.0);
+    EXPECT_EQ(none.result.status.kind, StatusKind::kFailed);
   }
-  EXPECT_EQ(none.result.metrics.get("periods_contact_lost"), 25.0);
-  EXPECT_EQ(none.result.status.kind, StatusKind::kFailed);
 }
 
 // fb+ff at `settings`: each arm keeps its pedal over at least 95 % of the last five periods, its
@@ -67,19 +78,30 @@ void expect_claims(const std::map<std::string, std::string>& settings, double ra
   EXPECT_LT(b.get("contact_fraction"), 0.95) << describe(fb);
 }
 
-// At the defaults (epsilon 0.7, P2's robot setting): contact 1.0 for both arms with fb+ff
-// against 0.85 with fb, the crank at 3.141 rad/s for Omega = 3.1416, but the force error 0.60 of
-// fb's (2.43 against 4.03 N): the robust Q filter leaves a steady error (P2 III). The test
-// asserts 0.7 there; the "at most half" holds at epsilon 0.95 (0.27, 1.07 N).
-TEST(PedalCrank, FeedForwardKeepsContactAndTurnsTheCrankAtTheDmpSpeed) { expect_claims({}, 0.7); }
-TEST(PedalCrank, FeedForwardHalvesTheForceErrorAtEpsilon095) {
+// ARMAR-III at the defaults (epsilon 0.7, P2's robot setting), seeds 1 and 2: contact 0.967 to
+// 0.969 for both arms with fb+ff against 0.72 with fb, the crank at 3.141 rad/s for
+// Omega = 3.1416, the force error 0.67 of fb's (3.01 against 4.48 N): the robust Q filter leaves
+// a steady error (P2 III), so the "at most half" holds at epsilon 0.95 (0.38, 1.70 N),
+// not at 0.7; asserted: 0.75 and 0.5.
+TEST(PedalCrank, ArmarKeepsContactAndTurnsTheCrankAtTheDmpSpeed) {
+  expect_claims({}, 0.75);
+  expect_claims({}, 0.75, 2);
+}
+TEST(PedalCrank, ArmarHalvesTheForceErrorAtEpsilon095) {
   expect_claims({{"rc.epsilon", "0.95"}}, 0.5);
 }
 
-// Other settings where the claims hold (measured, fb+ff force error over fb's: radius 6 cm 0.71,
-// 10 cm 0.64, axle friction 0.1 N m 0.74, 0.4 Hz 0.72 / 0.65, 0.6 Hz 0.61, seed 2 0.60; contact
-// at least 0.96, the crank within 0.7 % of Omega). The ratio is asserted at 0.8.
-TEST(PedalCrank, ClaimsHoldAtOtherSettings) {
+// Two LWRs: contact 1.0 against 0.85, the crank at 3.141 rad/s, the force error 0.60 of fb's
+// (2.43 against 4.03 N) at epsilon 0.7 and 0.27 at 0.95.
+TEST(PedalCrank, LwrPairKeepsContactAndTurnsTheCrankAtTheDmpSpeed) {
+  expect_claims(kLwr, 0.7);
+  expect_claims(with(kLwr, {{"rc.epsilon", "0.95"}}), 0.5);
+}
+
+// Other settings where the claims hold on the LWRs (measured, fb+ff force error over fb's:
+// radius 6 cm 0.71, 10 cm 0.64, axle friction 0.1 N m 0.74, 0.4 Hz 0.72 / 0.65, 0.6 Hz 0.61,
+// seed 2 0.60; contact at least 0.96, the crank within 0.7 % of Omega). Asserted: 0.8.
+TEST(PedalCrank, LwrPairClaimsHoldAtOtherSettings) {
   const std::map<std::string, std::string> settings[] = {{{"crank.radius_m", "0.06"}},
                                                          {{"crank.radius_m", "0.1"}},
                                                          {{"crank.friction_nm", "0.1"}},
@@ -87,31 +109,30 @@ TEST(PedalCrank, ClaimsHoldAtOtherSettings) {
                                                          {{"dmp.frequency_hz", "0.6"}}};
   for (const auto& setting : settings) {
     SCOPED_TRACE(setting.begin()->first + "=" + setting.begin()->second);
-    expect_claims(setting, 0.8);
+    expect_claims(with(kLwr, setting), 0.8);
   }
   SCOPED_TRACE("seed 2");
-  expect_claims({}, 0.8, 2);
-}
-
-// ARMAR-III's two arms run the same task, but the crank stalls under the feedback alone before
-// learning starts (measured: fb+ff contact 0.76 / 0.63, crank 0 rad/s), so the claims are not
-// asserted there.
-TEST(PedalCrank, ArmarRunsWithoutDiverging) {
-  const RunOutcome armar = run_crank("fb+ff", {{"robots", "armar3"}, {"periods", "3"}});
-  EXPECT_NE(armar.result.status.kind, StatusKind::kDiverged) << describe(armar);
-  ASSERT_EQ(armar.result.cycles.size(), 3U);
+  expect_claims(kLwr, 0.8, 2);
 }
 
 // A crank radius the hands cannot follow is refused before the run, naming the largest that
 // they can; a reference that would need a pull is refused.
 TEST(PedalCrank, BadInputIsRefusedNamingTheParameter) {
   try {
-    run_crank("fb+ff", {{"crank.radius_m", "0.3"}});
+    run_crank("fb+ff", {{"crank.radius_m", "0.1"}});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("crank.radius_m = 0.1 is out of reach"), std::string::npos) << what;
+    EXPECT_NE(what.find("up to crank.radius_m = 0.08"), std::string::npos) << what;
+  }
+  try {
+    run_crank("fb+ff", with(kLwr, {{"crank.radius_m", "0.3"}}));
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("crank.radius_m = 0.3 is out of reach"), std::string::npos) << what;
-    EXPECT_NE(what.find("up to crank.radius_m = 0.1"), std::string::npos) << what;
+    EXPECT_NE(what.find("up to crank.radius_m = 0.18"), std::string::npos) << what;
   }
   try {
     run_crank("fb+ff", {{"force.amplitude_n", "9"}});

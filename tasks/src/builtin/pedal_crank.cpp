@@ -94,6 +94,8 @@ constexpr double kDivergedForceN = 1e4;
 struct PedalCrankConfig {
   WorldConfig world;
   Robots robots = Robots::kArmar3;
+  double armar_shoulder1_rad = 0.0;
+  double armar_elbow_rad = 0.0;
   int periods = 0;
   double frequency_hz = 0.0;
   double radius_m = 0.0;
@@ -132,8 +134,12 @@ ParamBinding<PedalCrankConfig> make_binding() {
   const auto non_negative = ParamRange::non_negative();
   ParamBinding<C> b;
   b.include(&C::world, world_binding(WorldConfig{1e-3, 10, 500.0}, true));
-  b.choice("robots", &C::robots, kRobots, Robots::kLwrPair,
+  b.choice("robots", &C::robots, kRobots, Robots::kArmar3,
            "ARMAR-III's two arms, or two KUKA LWRs side by side");
+  b.real("armar.shoulder1_rad", &C::armar_shoulder1_rad, 0.7, ParamRange::closed(-1.8, 1.3), "rad",
+         "ARMAR-III's start: both shoulder1 joints (forward swing of the upper arms)");
+  b.real("armar.elbow_rad", &C::armar_elbow_rad, -1.6, ParamRange::closed(-1.99, 0.9), "rad",
+         "ARMAR-III's start: both elbows (negative bends the forearms forward and up)");
   b.integer("periods", &C::periods, 25, ParamRange::closed(2, 1000), "crank periods simulated");
   b.real("dmp.frequency_hz", &C::frequency_hz, 0.5, ParamRange::closed(0.1, 2.0), "Hz",
          "frequency Omega / 2 pi of both DMPs, the crank's intended speed");
@@ -717,11 +723,13 @@ class PedalCrankTask final : public BoundTask<PedalCrankConfig> {
   }
   static Eigen::VectorXd start_configuration(const PedalCrankConfig& c, const RobotModel& model) {
     if (c.robots == Robots::kArmar3) {
-      // The forearms forward, the arms nearer the body than the tasks' common start: there the
-      // hands are at the edge of their workspace and reach no pedal circle.
+      // The upper arms swung forward and the forearms raised, the hands nearer the body than the
+      // tasks' common start: from there (elbows -0.6) the hands are at the edge of their
+      // workspace, reach no pedal circle, and at the front lag their commands by 2 cm.
       Eigen::VectorXd q = armar3_start_configuration(model);
       for (const char* side : {"right", "left"}) {
-        q[model.dof_index(std::string(side) + "_elbow").value] = -1.5;
+        q[model.dof_index(std::string(side) + "_shoulder1").value] = c.armar_shoulder1_rad;
+        q[model.dof_index(std::string(side) + "_elbow").value] = c.armar_elbow_rad;
         q[model.dof_index(std::string(side) + "_shoulder2").value] = 0.1;
       }
       return q;
@@ -775,7 +783,7 @@ class PedalCrankTask final : public BoundTask<PedalCrankConfig> {
     IkParams ik;
     ik.max_iterations = 200;
     ik.position_tolerance_m = 1e-3;
-    ik.orientation_tolerance_rad = 0.05;
+    ik.orientation_tolerance_rad = 0.15;
     const IkResult r =
         solve_ik(model, data, model.chain(spec.chain), X_WB.inverse() * X_WTarget, ik, q);
     return r.status == IkStatus::kConverged;
