@@ -51,7 +51,6 @@
 #include "tandem/engine/trace_recorder.hpp"
 #include "tandem/engine/urdf_model.hpp"
 #include "tandem/primitives/basis.hpp"
-#include "tandem/primitives/coupling.hpp"
 #include "tandem/primitives/dmp_fit.hpp"
 #include "tandem/primitives/periodic_dmp.hpp"
 #include "tandem/primitives/repetitive_control.hpp"
@@ -498,7 +497,6 @@ class PedalHooks final : public EpisodeHooks {
       MetricSet& m = cycles_[window];
       const double ticks = static_cast<double>(std::max<std::int64_t>(ticks_, 1));
       for (int a = 0; a < 2; ++a) {
-        const std::string p = kArmNames[a];
         m.set(a == 0 ? "right_force_rms_n" : "left_force_rms_n", error_[a].rms());
         m.set(a == 0 ? "right_contact_fraction" : "left_contact_fraction",
               static_cast<double>(contact_ticks_[a]) / ticks);
