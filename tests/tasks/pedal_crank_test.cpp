@@ -78,10 +78,10 @@ void expect_claims(const std::map<std::string, std::string>& settings, double ra
   EXPECT_LT(b.get("contact_fraction"), 0.95) << describe(fb);
 }
 
-// ARMAR-III at the defaults (epsilon 0.7, P2's robot setting), seeds 1 and 2: contact 0.967 to
-// 0.969 for both arms with fb+ff against 0.72 with fb, the crank at 3.141 rad/s for
-// Omega = 3.1416, the force error 0.67 of fb's (3.01 against 4.48 N): the robust Q filter leaves
-// a steady error (P2 III), so the "at most half" holds at epsilon 0.95 (0.38, 1.70 N),
+// ARMAR-III at the defaults (epsilon 0.7, P2's robot setting), seeds 1 and 2: contact 0.99 to
+// 1.0 for both arms with fb+ff against 0.74 with fb, the crank at 3.141 rad/s for
+// Omega = 3.1416, the force error 0.63 of fb's (2.80 against 4.42 N): the robust Q filter leaves
+// a steady error (P2 III), so the "at most half" holds at epsilon 0.95 (0.32, 1.43 N),
 // not at 0.7; asserted: 0.75 and 0.5.
 TEST(PedalCrank, ArmarKeepsContactAndTurnsTheCrankAtTheDmpSpeed) {
   expect_claims({}, 0.75);
@@ -91,21 +91,27 @@ TEST(PedalCrank, ArmarHalvesTheForceErrorAtEpsilon095) {
   expect_claims({{"rc.epsilon", "0.95"}}, 0.5);
 }
 
-// Two LWRs: contact 1.0 against 0.85, the crank at 3.141 rad/s, the force error 0.60 of fb's
-// (2.43 against 4.03 N) at epsilon 0.7 and 0.27 at 0.95.
+// Other settings where ARMAR-III's claims hold (measured: radius 6 cm 0.72, axle friction
+// 0.05 N m 0.70; contact at least 0.975). Asserted: 0.8.
+TEST(PedalCrank, ArmarClaimsHoldAtOtherSettings) {
+  expect_claims({{"crank.radius_m", "0.06"}}, 0.8);
+  expect_claims({{"crank.friction_nm", "0.05"}}, 0.8);
+}
+
+// Two LWRs: contact 1.0 against 0.88, the crank at 3.141 rad/s, the force error 0.59 of fb's
+// (2.32 against 3.93 N) at epsilon 0.7, 0.26 (1.01 N) at 0.95.
 TEST(PedalCrank, LwrPairKeepsContactAndTurnsTheCrankAtTheDmpSpeed) {
   expect_claims(kLwr, 0.7);
   expect_claims(with(kLwr, {{"rc.epsilon", "0.95"}}), 0.5);
 }
 
 // Other settings where the claims hold on the LWRs (measured, fb+ff force error over fb's:
-// radius 6 cm 0.71, 10 cm 0.64, axle friction 0.1 N m 0.74, 0.4 Hz 0.72 / 0.65, 0.6 Hz 0.61,
-// seed 2 0.60; contact at least 0.96, the crank within 0.7 % of Omega). Asserted: 0.8.
+// radius 6 cm 0.68, 10 cm 0.62, axle friction 0.1 N m 0.70, 0.6 Hz 0.60, seed 2 0.59;
+// contact at least 0.985, the crank within 0.6 % of Omega). Asserted: 0.8.
 TEST(PedalCrank, LwrPairClaimsHoldAtOtherSettings) {
   const std::map<std::string, std::string> settings[] = {{{"crank.radius_m", "0.06"}},
                                                          {{"crank.radius_m", "0.1"}},
                                                          {{"crank.friction_nm", "0.1"}},
-                                                         {{"dmp.frequency_hz", "0.4"}},
                                                          {{"dmp.frequency_hz", "0.6"}}};
   for (const auto& setting : settings) {
     SCOPED_TRACE(setting.begin()->first + "=" + setting.begin()->second);

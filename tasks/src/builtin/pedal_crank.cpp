@@ -163,7 +163,7 @@ ParamBinding<PedalCrankConfig> make_binding() {
          "contact damping between a paddle and its pedal");
   b.real("pedal.friction", &C::pedal_friction, 0.3, ParamRange::closed(0.0, 2.0), "",
          "friction between a paddle and its pedal");
-  b.integer("dmp.kernels", &C::kernels, 25, ParamRange::closed(2, 500),
+  b.integer("dmp.kernels", &C::kernels, 50, ParamRange::closed(2, 500),
             "von Mises kernels of each DMP and of c_ff");
   b.real("dmp.x_amplitude_fraction", &C::x_amplitude_fraction, 0.8, ParamRange::closed(0.0, 1.5),
          "", "the demonstration's x amplitude as a fraction of crank.radius_m (1: the pedal's)");
@@ -285,8 +285,8 @@ class CrankWorld final : public EpisodeWorld {
     const World& w = arms_->scene().world();
     const MultiBody& crank = w.multibody(crank_);
     pedal_W_[arm] = crank.link_pose(1) * p_LPedal_[arm];
-    // P2 eq 9 with the hand's commanded position as y_r1 (P2's perfectly tracking R1 = 1): the
-    // command of the last tick, the measured TCP before the first; or the measured TCP.
+    // P2 eq 9 with the measured TCP as y_r1 or (`commanded`) the command of the last tick, as
+    // P2's perfectly tracking R1 = 1 (the measured TCP before the first command).
     const bool commanded = c_.estimate == ForceEstimate::kCommanded && commanded_[arm];
     const double hand_x_m = commanded ? commanded_x_m_[arm] : o.X_WTcp.translation().x();
     const double face_x_m = hand_x_m + kFaceAheadM;
@@ -304,8 +304,7 @@ class CrankWorld final : public EpisodeWorld {
   const Status& status() const override { return arms_->status(); }
   const World* bullet_world() const override { return arms_->bullet_world(); }
 
-  // After the tick's physics: the contact forces and the crank's state.
-  // The paddle's push on its pedal along +x of W.
+  // The paddle's push on its pedal along +x of W in the last physics step.
   double contact_force_n(int arm) const {
     return -arms_->scene()
                 .world()
