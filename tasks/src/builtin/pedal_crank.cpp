@@ -136,9 +136,9 @@ ParamBinding<PedalCrankConfig> make_binding() {
   b.choice("robots", &C::robots, kRobots, Robots::kArmar3,
            "ARMAR-III's two arms, or two KUKA LWRs side by side");
   b.real("armar.shoulder1_rad", &C::armar_shoulder1_rad, 0.7, ParamRange::closed(-1.8, 1.3), "rad",
-         "ARMAR-III's start: both shoulder1 joints (forward swing of the upper arms)");
+         "ARMAR-III's start: both shoulder1 joints (positive swings the upper arms back)");
   b.real("armar.elbow_rad", &C::armar_elbow_rad, -1.6, ParamRange::closed(-1.99, 0.9), "rad",
-         "ARMAR-III's start: both elbows (negative bends the forearms forward and up)");
+         "ARMAR-III's start: both elbows (negative bends them)");
   b.integer("periods", &C::periods, 25, ParamRange::closed(2, 1000), "crank periods simulated");
   b.real("dmp.frequency_hz", &C::frequency_hz, 0.5, ParamRange::closed(0.1, 2.0), "Hz",
          "frequency Omega / 2 pi of both DMPs, the crank's intended speed");
@@ -720,9 +720,9 @@ class PedalCrankTask final : public BoundTask<PedalCrankConfig> {
   }
   static Eigen::VectorXd start_configuration(const PedalCrankConfig& c, const RobotModel& model) {
     if (c.robots == Robots::kArmar3) {
-      // The upper arms swung forward and the forearms raised, the hands nearer the body than the
-      // tasks' common start: from there (elbows -0.6) the hands are at the edge of their
-      // workspace, reach no pedal circle, and at the front lag their commands by 2 cm.
+      // The upper arms swung back and the elbows bent, the hands nearer the body than in the
+      // tasks' common start: from there (elbows -0.6) the hands reach no pedal circle of 8 cm,
+      // and with the upper arms straight down they lag their commands by 2 cm at the front.
       Eigen::VectorXd q = armar3_start_configuration(model);
       for (const char* side : {"right", "left"}) {
         q[model.dof_index(std::string(side) + "_shoulder1").value] = c.armar_shoulder1_rad;
