@@ -12,6 +12,7 @@
 #include "tandem/primitives/periodic_dmp.hpp"
 #include "tandem/primitives/repetitive_control.hpp"
 #include "tandem/tasks/param_binding.hpp"
+#include "tandem/tasks/rc_params.hpp"
 #include "tandem/tasks/schema_pieces.hpp"
 
 namespace tandem {
@@ -152,8 +153,8 @@ class MovingContactController final : public ArmController {
         workspace_(dmp_.make_workspace()),
         activation_(dmp_.kernels()),
         coupling_(1, c.fb_k_m_per_n),
-        rc_(1, rc_params(c)),
-        ff_(dmp_.kernels(), 1, ff_params(c)),
+        rc_(1, repetitive_control_params(c)),
+        ff_(dmp_.kernels(), 1, phase_feedforward_params(c)),
         desired_(Eigen::VectorXd::Constant(1, c.desired_force_n)),
         measured_(1),
         error_(1),
@@ -186,21 +187,6 @@ class MovingContactController final : public ArmController {
   }
 
  private:
-  static RepetitiveControlParams rc_params(const MovingContactConfig& c) {
-    RepetitiveControlParams p;
-    p.samples_per_period = c.rc_bins;
-    p.learning_gain = c.rc_k;
-    p.epsilon = c.rc_epsilon;
-    p.alpha0 = c.rc_alpha0;
-    p.alpha1 = 0.5 * (1.0 - c.rc_alpha0);
-    return p;
-  }
-  static PhaseFeedforwardParams ff_params(const MovingContactConfig& c) {
-    PhaseFeedforwardParams p;
-    p.forgetting = c.rc_forgetting;
-    return p;
-  }
-
   const MovingContactConfig& c_;
   double dt_s_;
   bool feedforward_;

@@ -59,6 +59,7 @@
 #include "tandem/tasks/assets.hpp"
 #include "tandem/tasks/bullet_arms.hpp"
 #include "tandem/tasks/param_binding.hpp"
+#include "tandem/tasks/rc_params.hpp"
 #include "tandem/tasks/schema_pieces.hpp"
 #include "tandem/tasks/task.hpp"
 
@@ -352,8 +353,8 @@ class PedalController final : public ArmController {
         state_(fit.initial_state),
         workspace_(dmp_.make_workspace()),
         activation_(dmp_.kernels()),
-        rc_(1, rc_params(c)),
-        ff_(dmp_.kernels(), 1, ff_params(c)),
+        rc_(1, repetitive_control_params(c)),
+        ff_(dmp_.kernels(), 1, phase_feedforward_params(c)),
         error_(Eigen::VectorXd::Zero(1)),
         u_rc_(Eigen::VectorXd::Zero(1)),
         c_ff_(Eigen::VectorXd::Zero(1)),
@@ -393,21 +394,6 @@ class PedalController final : public ArmController {
   double c_ff() const { return c_ff_[0]; }
 
  private:
-  static RepetitiveControlParams rc_params(const PedalCrankConfig& c) {
-    RepetitiveControlParams p;
-    p.samples_per_period = c.rc_bins;
-    p.learning_gain = c.rc_k;
-    p.epsilon = c.rc_epsilon;
-    p.alpha0 = c.rc_alpha0;
-    p.alpha1 = 0.5 * (1.0 - c.rc_alpha0);
-    return p;
-  }
-  static PhaseFeedforwardParams ff_params(const PedalCrankConfig& c) {
-    PhaseFeedforwardParams p;
-    p.forgetting = c.rc_forgetting;
-    return p;
-  }
-
   const PedalCrankConfig& c_;
   Controller kind_;
   int arm_;
