@@ -514,7 +514,13 @@ void add_bench_commands(CLI::App& app, int& exit_code) {
       for (const auto& claim : plan.claims.claims) {
         const ClaimVerdict v = check_claim(claim, results.samples);
         ++claims_checked;
-        Json cj{{"claim", claim.text()},     {"why", claim.why},   {"origin", claim.origin},
+        // bench.json names the claim's place in the data folder
+        // (tasks/claims/<task>.toml:line:col), not where that folder is on this machine.
+        const std::string data_prefix = data_dir().string() + "/";
+        const std::string origin = claim.origin.rfind(data_prefix, 0) == 0
+                                       ? claim.origin.substr(data_prefix.size())
+                                       : claim.origin;
+        Json cj{{"claim", claim.text()},     {"why", claim.why},   {"origin", origin},
                 {"holds", v.holds},          {"reason", v.reason}, {"lhs", stats_json(v.lhs)},
                 {"bound", num_json(v.bound)}};
         if (v.rhs) cj["rhs"] = stats_json(*v.rhs);

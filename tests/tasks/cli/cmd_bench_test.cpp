@@ -43,7 +43,12 @@ TEST_F(CmdBenchTest, TwoPlantTasksWriteBothReportsAndHoldTheirClaims) {
   EXPECT_TRUE(json["build"].contains("bullet"));
   EXPECT_GT(json["claims"]["checked"].get<int>(), 0);
   EXPECT_EQ(json["claims"]["failed"], 0);
-  for (const auto& claim : json["tasks"][0]["claims"]) EXPECT_TRUE(claim["holds"]) << claim;
+  for (const auto& claim : json["tasks"][0]["claims"]) {
+    EXPECT_TRUE(claim["holds"]) << claim;
+    // Its place in the data folder, not this machine's path to it.
+    EXPECT_EQ(claim["origin"].get<std::string>().rfind("tasks/claims/moving-contact.toml:", 0), 0U)
+        << claim;
+  }
   const auto& s = json["tasks"][0]["summary"]["fb+ff"]["force_rms_n"];
   EXPECT_EQ(s["count"], 2);
   EXPECT_LE(s["ci95"][0].get<double>(), s["mean"].get<double>());
