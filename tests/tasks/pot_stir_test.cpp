@@ -4,6 +4,8 @@
 // towards -x or -y) are measured in tasks/README.md.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <map>
 #include <string>
 #include <vector>
@@ -61,6 +63,60 @@ TEST(PotStir, RrrcReachesFullContactBeforeRc) {
     EXPECT_LE(rrrc_full, 4.0) << describe(rrrc);
     // Once in full contact RRRC's radial force error stays under half the 5 N reference.
     EXPECT_LT(rrrc.result.cycles.back().get("force_rms_n"), 2.5) << describe(rrrc);
+  }
+}
+
+// The learned radial compensation of the last cycle, one value per trace row.
+std::vector<double> last_cycle_compensation(const RunOutcome& o) {
+  const int cycle = o.trace.find_column("cycle");
+  const int compensation = o.trace.find_column("compensation_m");
+  std::vector<double> values;
+  if (cycle < 0 || compensation < 0 || o.trace.rows() == 0) return values;
+  const double last = o.trace.value(o.trace.rows() - 1, cycle);
+  for (std::size_t row = 0; row < o.trace.rows(); ++row) {
+    if (o.trace.value(row, cycle) == last) values.push_back(o.trace.value(row, compensation));
+  }
+  return values;
+}
+
+double correlation(const std::vector<double>& a, const std::vector<double>& b) {
+  const std::size_t n = std::min(a.size(), b.size());
+  double ma = 0.0;
+  double mb = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    ma += a[i] / static_cast<double>(n);
+    mb += b[i] / static_cast<double>(n);
+  }
+  double ab = 0.0;
+  double aa = 0.0;
+  double bb = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    ab += (a[i] - ma) * (b[i] - mb);
+    aa += (a[i] - ma) * (a[i] - ma);
+    bb += (b[i] - mb) * (b[i] - mb);
+  }
+  return ab / std::sqrt(aa * bb);
+}
+
+// P3 Fig 8: RC and RRRC learn the same radial compensation; their last cycles' compensations
+// (over the cycle's phase, same sampling) correlate at 0.9 or more (measured 0.990 at the paper's
+// 2 / 3 cm, 0.969 at (0, 4), 0.992 at (4, 0) and 0.983 at (2.8, -2.8) cm). Where it stops
+// holding: towards -x and -y, where neither reaches full contact in 8 cycles (0.891 at
+// (-2.8, -2.8) and 0.666 at (-4, 0) cm; README).
+TEST(PotStir, RcAndRrrcLearnTheSameCompensation) {
+  const std::map<std::string, std::string> offsets[] = {
+      {{"pot.offset_x_m", "0.02"}, {"pot.offset_y_m", "0.03"}},
+      {{"pot.offset_x_m", "0"}, {"pot.offset_y_m", "0.04"}},
+      {{"pot.offset_x_m", "0.04"}, {"pot.offset_y_m", "0"}},
+      {{"pot.offset_x_m", "0.028"}, {"pot.offset_y_m", "-0.028"}},
+  };
+  for (const auto& offset : offsets) {
+    SCOPED_TRACE("offset " + offset.at("pot.offset_x_m") + ", " + offset.at("pot.offset_y_m"));
+    const std::vector<double> rc = last_cycle_compensation(run_stir("rc", offset));
+    const std::vector<double> rrrc = last_cycle_compensation(run_stir("rrrc", offset));
+    ASSERT_GT(rc.size(), 100U);
+    ASSERT_EQ(rc.size(), rrrc.size());
+    EXPECT_GE(correlation(rc, rrrc), 0.9);
   }
 }
 
