@@ -138,6 +138,12 @@ if(TARGET tandem)
   tandem_add_report_test(chair_push chair-push chair --set grasp.hands=right)
   tandem_add_report_test(table_wipe table-wipe lwr/lwr_pad --controller diff --set periods=1
                          --set record.contacts=true)
+  tandem_add_report_test(surface_follow surface-follow lwr/lwr_pad --controller rrilc
+                         --set cycles=1 --set record.contacts=true)
+  tandem_add_report_test(pot_stir pot-stir lwr/lwr_pad --controller rrrc --set cycles=2
+                         --set record.contacts=true)
+  tandem_add_report_test(pedal_crank pedal-crank armar/right_hand --controller fb+ff
+                         --set periods=3 --set record.contacts=true)
   tandem_add_report_test(moving_contact moving-contact none --controller fb+ff
                          --set duration_s=4 --set goal.force_rms_n=4)
   # 25000 trace rows: the page carries every 2nd (tandem report thins past 20000).
