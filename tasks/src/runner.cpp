@@ -20,6 +20,26 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 
+// The states a task's state machine went through, as events of its scene recording ("state
+// <name>" at each state's entry), merged by time with the recording's grasp events. The
+// recording ends with its `"events":[...]` list (SceneRecorder::to_json); only that list is
+// read and rewritten, so the frames keep their layout and rounding.
+void add_state_events(const std::vector<TaskResult::StateSpan>& states, std::string& recording) {
+  if (states.empty() || recording.empty()) return;
+  const std::string key = "\"events\":";
+  const std::size_t at = recording.rfind(key);
+  const std::size_t end = recording.rfind('}');
+  if (at == std::string::npos || end == std::string::npos || end < at) return;
+  Json events = Json::parse(recording.substr(at + key.size(), end - at - key.size()));
+  for (const auto& state : states) {
+    events.push_back(Json{{"time_s", state.enter_s}, {"text", "state " + state.name}});
+  }
+  std::stable_sort(events.begin(), events.end(), [](const Json& a, const Json& b) {
+    return a["time_s"].get<double>() < b["time_s"].get<double>();
+  });
+  recording.replace(at + key.size(), end - at - key.size(), events.dump());
+}
+
 Json value_json(const ParamValue& value) {
   if (const auto* b = std::get_if<bool>(&value)) return *b;
   if (const auto* i = std::get_if<std::int64_t>(&value)) return *i;
@@ -141,6 +161,7 @@ RunOutcome run_task(const Task& task, std::string_view controller, const ParamSe
   outcome.result = task.run(params, controller, context);
   const auto stop = std::chrono::steady_clock::now();
   outcome.wall_time_s = std::chrono::duration<double>(stop - start).count();
+  add_state_events(outcome.result.states, outcome.recording_json);
   if (outcome.result.status.kind == StatusKind::kOk) {
     bool finite = all_finite(outcome.result.metrics);
     for (const auto& cycle : outcome.result.cycles) finite = finite && all_finite(cycle);

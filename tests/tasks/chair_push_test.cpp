@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -239,6 +240,39 @@ TEST(ChairPush, RefusesAChairStandingInTheTable) {
                InputError);
   EXPECT_THROW(run_chair("chair-control", {{"robot.x_m", "0.3"}, {"robot.y_m", "0.5"}}),
                InputError);
+}
+
+// The scene recording (`--record`) carries the statechart's states as events ("state <name>" at
+// each entry), in time order with the grasp and release, so that the replay shows them.
+TEST(ChairPush, TheRecordingHoldsTheStatesAsEvents) {
+  const TaskRegistry registry = make_builtin_registry();
+  const Task& task = registry.get("chair-push");
+  RunSettings settings;
+  settings.record = true;
+  const RunOutcome o = run_task(
+      task, "chair-control",
+      resolve_params(task.describe(), {parse_set_argument("grasp.hands=right")}), 1, settings);
+  ASSERT_TRUE(o.result.status.is_ok()) << o.result.status.to_string();
+  const auto events = nlohmann::json::parse(o.recording_json)["events"];
+  std::vector<std::string> states;
+  double last_s = 0.0;
+  bool grasp_before_push = false;
+  for (const auto& event : events) {
+    const std::string text = event["text"];
+    const double t = event["time_s"];
+    EXPECT_GE(t, last_s) << text;
+    last_s = t;
+    if (text.rfind("state ", 0) == 0) states.push_back(text.substr(6));
+    if (text.rfind("grasp ", 0) == 0) {
+      grasp_before_push = !states.empty() && states.back() == "GraspChair";
+    }
+  }
+  ASSERT_EQ(states.size(), o.result.states.size());
+  for (std::size_t i = 0; i < states.size(); ++i) {
+    EXPECT_EQ(states[i], o.result.states[i].name);
+  }
+  EXPECT_EQ(states.back(), "Done");
+  EXPECT_TRUE(grasp_before_push);
 }
 
 }  // namespace
