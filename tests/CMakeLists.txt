@@ -139,7 +139,7 @@ if(TARGET tandem)
   tandem_add_report_test(table_wipe table-wipe lwr/lwr_pad --controller diff --set periods=1
                          --set record.contacts=true)
   tandem_add_report_test(surface_follow surface-follow lwr/lwr_pad --controller rrilc
-                         --set cycles=1 --set record.contacts=true)
+                         --set cycles=2 --set record.contacts=true)
   tandem_add_report_test(pot_stir pot-stir lwr/lwr_pad --controller rrrc --set cycles=2
                          --set record.contacts=true)
   tandem_add_report_test(pedal_crank pedal-crank armar/right_hand --controller fb+ff

@@ -3,7 +3,7 @@ import uplotCss from 'uplot/dist/uPlot.min.css';
 import appCss from './style.css';
 import { el, section, keyValueTable } from './dom.js';
 import { formatNumber, formatValue, parseNumber, unitOf } from './format.js';
-import { PlotRegistry, learningCurves, traceSection } from './plots.js';
+import { PlotRegistry, cycleOverlays, learningCurves, traceSection } from './plots.js';
 import { meanInterval } from './stats.js';
 import { Replay, kClearColor } from './replay.js';
 import { header, nav } from './views.js';
@@ -99,6 +99,10 @@ function renderRun(app, data, api, registry) {
     const start = performance.now();
     traceSection(s, run.trace, registry);
     api.timings.traces_ms = performance.now() - start;
+    const learned = el('div');
+    if (cycleOverlays(learned, run.trace, registry) > 0) {
+      app.append(section('What was learned, per cycle', 'learned', learned));
+    }
   }
   if (Array.isArray(m.cycles) && m.cycles.length) {
     const s = section('Learning curves', 'cycles');

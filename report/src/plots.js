@@ -199,6 +199,54 @@ export function traceSection(parent, trace, registry, prefix = '') {
   }
 }
 
+// The trace columns that hold what a learner learned, and the columns that number the windows
+// (cycles, epochs) it learned over.
+const kLearnedColumn = /(compensation|feedforward|c_ff|coupling)(_|$)/;
+const kWindowColumns = ['cycle', 'epoch', 'period'];
+
+/**
+ * The papers' figures of learning (P3 Fig 8, P2 Fig 6): each learned signal of the trace (a
+ * column matching kLearnedColumn) over the time within its window, one series per window
+ * (cycle or epoch), from a trace with a window column. Returns the number of plots made.
+ */
+export function cycleOverlays(parent, trace, registry, prefix = '') {
+  const columns = trace.columns ?? [];
+  const windowIndex = columns.findIndex((c) => kWindowColumns.includes(c));
+  if (windowIndex < 0 || columns[0] !== 'time_s' || !trace.data) return 0;
+  const learned = columns.map((name, index) => ({ name, index })).filter((c) => kLearnedColumn.test(c.name));
+  if (learned.length === 0) return 0;
+  const { pick } = decimate(trace);
+  const time = pick(trace.data[0]);
+  const windowOf = pick(trace.data[windowIndex]);
+  // Rows of each window, in order.
+  const windows = [];
+  for (let i = 0; i < time.length; ++i) {
+    const w = windowOf[i];
+    if (w === null) continue;
+    if (windows.length === 0 || windows[windows.length - 1].id !== w) windows.push({ id: w, rows: [] });
+    windows[windows.length - 1].rows.push(i);
+  }
+  if (windows.length === 0) return 0;
+  const longest = windows.reduce((a, w) => Math.max(a, w.rows.length), 0);
+  const first = windows.find((w) => w.rows.length === longest);
+  const x = first.rows.map((i) => time[i] - time[first.rows[0]]);
+  for (const c of learned) {
+    const wrap = el('div', { class: 'tr-plot' });
+    parent.append(wrap);
+    const { label, unit } = unitOf(c.name);
+    const column = pick(trace.data[c.index]);
+    const series = windows.map((w, k) => ({ label: `${columns[windowIndex]} ${w.id + 1}`,
+      color: paletteColor(k), dashed: false }));
+    const data = [x, ...windows.map((w) => x.map((_, j) => (j < w.rows.length ? column[w.rows[j]] : null)))];
+    const title = `${prefix}${label}${unit ? ` [${unit}]` : ''} per ${columns[windowIndex]}`;
+    const uplot = makePlot(wrap, { title, xLabel: `time in the ${columns[windowIndex]} [s]`,
+      yLabel: unit ? `[${unit}]` : label, series, data });
+    registry.add({ title, kind: 'overlay', points: x.length, rows: windows.length, decimation: 1, uplot,
+      container: wrap });
+  }
+  return learned.length;
+}
+
 // Cycles are whole numbers: ticks 1, 2, 5, 10, ... apart.
 const kCycleTicks = [1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000];
 

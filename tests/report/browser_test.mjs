@@ -215,6 +215,19 @@ async function main() {
         `${p.points} points${k > 1 ? ` (${n} rows decimated by k = ceil(N / ${kMaxPlotRows}) = ${k})` : ''}`);
     }
 
+    // 4b. The learned signals per cycle (a trace with a cycle or epoch column): one series per
+    // cycle of metrics.json, each over the cycle's time.
+    const overlays = plots.filter((p) => p.kind === 'overlay');
+    const cycles = Array.isArray(metricsJson.cycles) ? metricsJson.cycles.length : 0;
+    if (overlays.length > 0) {
+      for (const p of overlays) {
+        check(`plot '${p.title}' overlays the ${cycles} cycles`, p.series === cycles && p.points > 1,
+          `${p.series} series of ${p.points} points`);
+      }
+    } else {
+      console.log('NOTE no learned signal per cycle on this page');
+    }
+
     // 5. The metrics table, read back from the page, equals metrics.json.
     const shown = await page.evaluate(() => window.tandemReport.metricsTable());
     // A comparison's table holds `controller/metric` -> mean over seeds, compare.json's summary;
