@@ -506,7 +506,9 @@ void add_bench_commands(CLI::App& app, int& exit_code) {
       timing_row("real-time factor", results.rtf);
       for (const auto& [key, label] : kTimingShares) timing_row(label, results.shares.at(key));
 
-      // The claims.
+      // The claims. bench.json names a claim's place in the data folder
+      // (tasks/claims/<task>.toml:line:col), not where that folder is on this machine.
+      const std::string data_prefix = data_dir().string() + "/";
       Json claims = Json::array();
       if (!plan.claims.claims.empty()) {
         md += "\n| claim | mean [95 % interval] | bound | verdict |\n|---|---|---|---|\n";
@@ -514,9 +516,6 @@ void add_bench_commands(CLI::App& app, int& exit_code) {
       for (const auto& claim : plan.claims.claims) {
         const ClaimVerdict v = check_claim(claim, results.samples);
         ++claims_checked;
-        // bench.json names the claim's place in the data folder
-        // (tasks/claims/<task>.toml:line:col), not where that folder is on this machine.
-        const std::string data_prefix = data_dir().string() + "/";
         const std::string origin = claim.origin.rfind(data_prefix, 0) == 0
                                        ? claim.origin.substr(data_prefix.size())
                                        : claim.origin;

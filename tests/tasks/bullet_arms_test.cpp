@@ -14,6 +14,7 @@
 #include "tandem/engine/trace_recorder.hpp"
 #include "tandem/robots/ik.hpp"
 #include "tandem/robots/kinematics.hpp"
+#include "tandem/tasks/armar3_start.hpp"
 #include "tandem/tasks/assets.hpp"
 #include "tandem/tasks/task.hpp"
 
@@ -83,12 +84,7 @@ TEST(BulletArms, TwoArmsOfOneRobotHoldStillWithItsGravityAddedOnce) {
   BulletArmsWorld world(build_scene(spec, assets()), {{"armar", "right_arm", "right_wrist"},
                                                       {"armar", "left_arm", "left_wrist"}});
   const RobotModel& model = *world.scene().robot_model("armar");
-  Eigen::VectorXd q0 = model.neutral_configuration();
-  q0[model.dof_index("right_elbow").value] = -0.6;
-  q0[model.dof_index("left_elbow").value] = -0.6;
-  q0[model.dof_index("right_shoulder2").value] = 0.3;
-  q0[model.dof_index("left_shoulder2").value] = 0.3;
-  q0[model.dof_index("hip_pitch").value] = 0.1;
+  const Eigen::VectorXd q0 = armar3_start_configuration(model);
   world.set_robot_configuration(0, q0);
   // 2 N m s/rad: ARMAR-III's light wrist is past the explicit step's stability bound at 6.
   HoldController right(2.0);

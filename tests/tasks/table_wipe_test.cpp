@@ -217,11 +217,11 @@ TEST(TableWipe, TheHeldSpongeWipesInContact) {
 // gesture field: the learned path (the DMP's command) moves at least 5 mm inside the coached window
 // (60 degrees around 90 by default; measured 11.2 mm pushed, 9.3 mm by gesture) between the period
 // before coaching and the last one, and at most 10 % of that outside it beyond a guard of one
-// kernel spacing (measured 5.2 % and 3.4 % at the default kernel overlap 0.6, 2.9 % and 1.9 % at 0.5). Beyond the
-// defaults: another window (270 +- 45 degrees), 50 and 15 kernels (the guard is one spacing of
-// each), the tilted table and Diff adaptation. The TCP's own path moves too (at least 5 mm inside),
-// but it spreads past the window by the impedance's lag and ringing (measured 16 to 19 % outside):
-// not asserted.
+// kernel spacing (measured 5.2 % and 3.4 % at the default kernel overlap 0.6, 2.9 % and 1.9 % at
+// 0.5). Beyond the defaults: another window (270 +- 45 degrees), 50 and 15 kernels (the guard is
+// one spacing of each), the tilted table and Diff adaptation. The TCP's own path moves too (at
+// least 5 mm inside), but it spreads past the window by the impedance's lag and ringing (measured
+// 16 to 19 % outside): not asserted.
 TEST(TableWipe, CoachingChangesThePathOnlyInsideTheCoachedWindow) {
   for (const char* mode : {"force", "gesture"}) {
     for (const auto& set : std::vector<std::map<std::string, std::string>>{

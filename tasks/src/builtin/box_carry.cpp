@@ -694,6 +694,8 @@ class BoxCarryHooks final : public EpisodeHooks {
     const double hip_rad = hip_start_rad_ + c_.hip_yaw_deg * std::numbers::pi / 180.0 *
                                                 minimum_jerk_blend((t - carry_from_s) / c_.carry_s);
     world_->set_hold_target(0, hip_, hip_rad);
+    // The object's pose after the last physics step (grasps made or released below move nothing).
+    const Eigen::Isometry3d X_WBox = w.body_pose(box_);
     if (c_.grasp_mode == GraspMode::kWeld) {
       if (!held_ && !released_ && t >= timeline_.closed_s && t < timeline_.lift_at_s + c_.lift_s) {
         bool at_box = true;
@@ -721,7 +723,7 @@ class BoxCarryHooks final : public EpisodeHooks {
         touching =
             touching && w.contact_between(BodyRef(robot_, hand_link_[a]), box_).num_points > 0;
       }
-      const bool on_table = object_bottom_z_m(w.body_pose(box_)) < table_top_z_m_ + 0.5 * c_.lift_m;
+      const bool on_table = object_bottom_z_m(X_WBox) < table_top_z_m_ + 0.5 * c_.lift_m;
       if (ever_held_ && c_.lift_m > 0.0 && t >= carry_from_s && t < timeline_.lowered_s &&
           on_table) {
         lost_ = true;
@@ -730,7 +732,6 @@ class BoxCarryHooks final : public EpisodeHooks {
       ever_held_ = ever_held_ || held_;
       if (t >= timeline_.lowered_s) released_ = true;
     }
-    const Eigen::Isometry3d X_WBox = w.body_pose(box_);
     const double tilt = tilt_deg(X_WBox);
     // The hands' distance when the hold ends, as the controllers' springs take it.
     if (rest_distance_m_ < 0.0 && t >= timeline_.lift_at_s) {

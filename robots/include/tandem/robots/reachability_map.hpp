@@ -30,8 +30,8 @@ struct ReachabilityGrid {
 
 /// The orientation bins of a 6D reachability map: the tip's z axis (its approach direction) goes
 /// to the nearest of kDirectionBins directions spread evenly over the sphere (a Fibonacci
-/// lattice: every direction within 20 degrees of one), and the turn of its x axis about it to one of kRollBins
-/// sectors of 45 degrees; kOrientationBins = 512 in all.
+/// lattice: every direction within 20 degrees of one), and the turn of its x axis about it to one
+/// of kRollBins sectors of 45 degrees; kOrientationBins = 512 in all.
 inline constexpr int kDirectionBins = 64;
 inline constexpr int kRollBins = 8;
 inline constexpr int kOrientationBins = kDirectionBins * kRollBins;
