@@ -169,18 +169,24 @@ TEST(BoxCarry, LibraryDmpsMatchDmpsFittedForTheWidth) {
   EXPECT_LT(worst_m, 0.005);
 }
 
-// Squeezed between the palms (no weld), the box is held by friction alone: the demonstrations
-// reach 3 cm inside its sides, so the impedance presses about 30 N on each side, and palm (1.0)
-// and box (0.6) grip at 0.6 (Bullet multiplies them): 36 N against the 2 kg box's 19.6 N. The
-// palms lift it off the table (measured 11 cm up), but they touch it at their edges, it pivots
-// about the hand-to-hand axis (measured 31 degrees) and slips out during the carry. Such an
-// epoch must end failed, the box dropped, never ok: a box caught again by the palms on the table
-// is not carried (README: the friction grasp does not hold yet).
-TEST(BoxCarry, AFrictionGraspThatSlipsOutIsReportedDropped) {
-  const RunOutcome o = run_box("fb", {{"grasp.mode", "friction"}, {"epochs", "1"}});
-  EXPECT_EQ(o.result.status.to_string().rfind("failed:box_dropped", 0), 0U) << describe(o);
-  EXPECT_EQ(o.result.metrics.get("box_dropped"), 1.0);
-  EXPECT_GT(o.result.metrics.get("internal_force_n"), 16.0);
+// Squeezed between the palms (no weld), the box is held by friction alone: palm (1.0) and box
+// (0.6) grip at 0.6 (Bullet multiplies them) and each palm presses twice what friction needs for
+// the weight, at least 30 N. A friction grasp only holds while both palms lie flat on the sides,
+// and ARMAR-III cannot keep its right palm flat beyond a 0.144 m sideways carry, so the friction
+// scenarios carry 0.1 m. Uncoupled, the second arm's demonstration lifts its hand 16 cm higher:
+// far more shear than friction can take, so the box turns in the palms (measured 30 degrees; with
+// a 3 cm squeeze it fell out, on its side). The epoch ends failed, never ok.
+std::map<std::string, std::string> friction(std::map<std::string, std::string> set = {}) {
+  set.emplace("grasp.mode", "friction");
+  set.emplace("carry.y_m", "0.1");
+  return set;
+}
+
+TEST(BoxCarry, UncoupledArmsShearTheBoxInAFrictionGrasp) {
+  const RunOutcome o = run_box("uncoupled", friction({{"epochs", "1"}}));
+  EXPECT_FALSE(o.result.status.is_ok()) << describe(o);
+  EXPECT_TRUE(o.result.metrics.get("box_dropped") == 1.0 || o.result.metrics.get("tilt_deg") > 5.0)
+      << describe(o);
   const int z = o.trace.find_column("box_z_m");
   ASSERT_GE(z, 0);
   const double start_z = o.trace.value(0, z);
@@ -188,8 +194,55 @@ TEST(BoxCarry, AFrictionGraspThatSlipsOutIsReportedDropped) {
   for (std::size_t row = 0; row < o.trace.rows(); ++row) {
     top_z = std::max(top_z, o.trace.value(row, z));
   }
-  EXPECT_GT(top_z - start_z, 0.05) << "the palms lifted the box";
-  EXPECT_LT(o.trace.value(o.trace.rows() - 1, z) - start_z, 0.005) << "and it fell back";
+  EXPECT_GT(top_z - start_z, 0.03) << "the palms lifted the box";
+}
+
+// Coupled, the spring brings the hands level and ILC learns it over the epochs (the springs act
+// on the hands, so they learn also from an epoch in which the box turns in the palms): the first
+// epoch tilts the box in the palms (measured 10 to 35 degrees), from the third on the box stays
+// within 1 degree and is never dropped, for light and heavy boxes (the grip scales with the
+// weight) and a narrow one. Measured, tilt from epoch 3: at most 0.86 (2 kg), 0.21 (0.5 kg), 0.87
+// (3.5 kg), 0.98 (0.26 m wide). Where it stops holding: at a 0.14 m carry, near the right palm's
+// reach, the box turns 72 degrees from epoch 3.
+TEST(BoxCarry, IlcLevelsAFrictionGraspWithoutDroppingIt) {
+  const std::map<std::string, std::string> cases[] = {
+      {}, {{"box.mass_kg", "0.5"}}, {{"box.mass_kg", "3.5"}}, {{"box.width_m", "0.26"}}};
+  for (const auto& set : cases) {
+    const RunOutcome o = run_box("ilc", friction(set));
+    const std::string what =
+        (set.empty() ? std::string("default") : set.begin()->first + "=" + set.begin()->second) +
+        ": " + describe(o);
+    EXPECT_TRUE(o.result.status.is_ok()) << what;
+    EXPECT_EQ(o.result.metrics.get("box_dropped_any_epoch"), 0.0) << what;
+    EXPECT_LE(o.result.metrics.get("epochs_to_converge"), 3.0) << what;
+    const std::vector<double> t = tilts(o);
+    ASSERT_EQ(t.size(), 8U) << what;
+    EXPECT_GT(t[0], 5.0) << what << " (the first epoch turns the box in the palms)";
+    for (std::size_t e = 2; e < t.size(); ++e) EXPECT_LE(t[e], 1.0) << what;
+  }
+}
+
+// A friction grasp that cannot hold is refused before the run: no friction at all, a weight the
+// impedance cannot press against, and a carry where the right palm cannot stay flat.
+TEST(BoxCarry, FrictionGraspsThatCannotHoldAreRefused) {
+  const auto message = [](const std::map<std::string, std::string>& set) {
+    try {
+      run_box("ilc", set);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string none = message(friction({{"box.friction", "0"}}));
+  EXPECT_NE(none.find("hand.friction * box.friction = 0"), std::string::npos) << none;
+  const std::string heavy = message(friction({{"box.mass_kg", "15"}}));
+  EXPECT_NE(heavy.find("needs 245 N per palm"), std::string::npos) << heavy;
+  EXPECT_NE(heavy.find("impedance.stiffness_xy_n_per_m"), std::string::npos) << heavy;
+  const std::string far = message(friction({{"carry.y_m", "0.2"}}));
+  EXPECT_NE(far.find("carry.y_m = 0.2 is out of reach"), std::string::npos) << far;
+  EXPECT_NE(far.find("palm flat on the object"), std::string::npos) << far;
+  // The weld holds the palm whatever its angle: the same carry runs.
+  EXPECT_EQ(message({{"carry.y_m", "0.2"}, {"epochs", "1"}}), "no error");
 }
 
 // The salad bowl (meshes/bowl.obj, 1 kg, held at its rim) tilts uncoupled as the box does

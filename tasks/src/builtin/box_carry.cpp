@@ -34,6 +34,7 @@
 #include <limits>
 #include <memory>
 #include <numbers>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -111,7 +112,8 @@ struct BoxCarryConfig {
   double hand_friction = 0.0;
   GraspMode grasp_mode = GraspMode::kWeld;
   double gap_m = 0.0;
-  double squeeze_m = 0.0;
+  double grip_safety = 0.0;
+  double grip_min_n = 0.0;
   double reach_s = 0.0;
   double close_s = 0.0;
   double hold_s = 0.0;
@@ -204,9 +206,14 @@ ParamBinding<BoxCarryConfig> make_binding() {
          "hands approach this far outside the object's sides before closing in");
   b.real("grasp.gap_m", &C::gap_m, 0.002, ParamRange::closed(-0.02, 0.05), "m",
          "weld: the palms stop this far from the object's sides (negative: they press in)");
-  b.real("grasp.squeeze_m", &C::squeeze_m, 0.03, ParamRange::closed(0.0, 0.1), "m",
-         "friction: each hand's demonstration reaches this far inside the object's side, so "
-         "the impedance presses the palm on it (about stiffness times this)");
+  b.real("grasp.safety_factor", &C::grip_safety, 2.0, ParamRange::closed(1.0, 10.0), "",
+         "friction: each palm presses the object with this many times the force that friction "
+         "needs to hold its weight, safety m g / (2 mu), mu = hand.friction times box.friction; "
+         "the hand's demonstration reaches that force over impedance.stiffness_xy_n_per_m inside "
+         "the object's side");
+  b.real("grasp.min_force_n", &C::grip_min_n, 30.0, ParamRange::closed(0.0, 500.0), "N",
+         "friction: each palm presses at least this hard, whatever the weight (a light object "
+         "still has to resist being turned in the palms)");
   b.real("grasp.tolerance_m", &C::grasp_tolerance_m, 0.03, positive, "m",
          "weld: a hand is at the object when its TCP is this close to its grasp point");
   b.real("reach.tolerance_m", &C::reach_tolerance_m, 0.005, positive, "m",
@@ -373,6 +380,23 @@ double hand_half_extent_m(const Eigen::Matrix3d& R_WT, const Eigen::Vector3d& ax
   return std::abs(axis_T.dot(kHandCentreFromTcp_T)) + axis_T.cwiseAbs().dot(kHandHalfExtent);
 }
 
+// The object's mass [kg]: the box's or the bowl's.
+double object_mass_kg(const BoxCarryConfig& c) {
+  return c.object == CarriedObject::kBox ? c.box_mass_kg : c.bowl_mass_kg;
+}
+
+// Friction grasp: how far inside the object's side each hand's demonstration reaches, so that
+// the impedance presses each palm with `grasp.safety_factor` times the normal force friction
+// needs to carry the weight, N = s m g / (2 mu) (Bullet's friction is the product of the two
+// colliders'), and at least `grasp.min_force_n`. A 2 kg box at mu 0.6 and safety 2: 32.7 N,
+// 3.3 cm at 1000 N/m.
+double squeeze_depth_m(const BoxCarryConfig& c) {
+  const double mu = c.hand_friction * c.box_friction;
+  const double normal_n =
+      std::max(c.grip_min_n, c.grip_safety * object_mass_kg(c) * 9.81 / (2.0 * mu));
+  return normal_n / c.impedance.stiffness_xy_n_per_m;
+}
+
 // Where the hands hold an object whose palm faces are `width_m` apart: arm 0 (the right arm,
 // at -y) and arm 1 (the left). The grasp height is `middle`, the midpoint of the hands' start
 // positions moved by box.forward_m, box.side_m and -box.down_m.
@@ -388,7 +412,7 @@ GraspPlan plan_grasp(const BoxCarryConfig& c, const std::array<Eigen::Isometry3d
                 Eigen::Vector3d(c.box_forward_m, c.box_side_m, -c.box_down_m);
   // Welded, the palm stops the gap short of the side; squeezed, the demonstration reaches
   // inside it so that the impedance presses the palm on it.
-  const double face_offset_m = c.grasp_mode == GraspMode::kWeld ? c.gap_m : -c.squeeze_m;
+  const double face_offset_m = c.grasp_mode == GraspMode::kWeld ? c.gap_m : -squeeze_depth_m(c);
   for (int a = 0; a < 2; ++a) {
     ArmWaypoints& w = plan.arm[static_cast<std::size_t>(a)];
     w.outward = Eigen::Vector3d(0.0, a == 0 ? -1.0 : 1.0, 0.0);
@@ -714,8 +738,9 @@ class BoxCarryHooks final : public EpisodeHooks {
         released_ = true;
       }
     } else if (!released_ && t >= timeline_.closed_s) {
-      // Squeezed: held while both palms touch the object, until it is set down. Once the lift is
-      // done the object must be off the table (its bottom at least half the lift above the top):
+      // Squeezed: held while both palms touch the object, until it is set down. From the end of
+      // the lift to the end of the hold after the carry (before the lowering brings it back) the
+      // object must be off the table (its bottom at least half the lift above the top):
       // one that slipped out is lost for the epoch, and palms that touch it again on the table
       // do not carry it.
       bool touching = true;
@@ -724,7 +749,7 @@ class BoxCarryHooks final : public EpisodeHooks {
             touching && w.contact_between(BodyRef(robot_, hand_link_[a]), box_).num_points > 0;
       }
       const bool on_table = object_bottom_z_m(X_WBox) < table_top_z_m_ + 0.5 * c_.lift_m;
-      if (ever_held_ && c_.lift_m > 0.0 && t >= carry_from_s && t < timeline_.lowered_s &&
+      if (ever_held_ && c_.lift_m > 0.0 && t >= carry_from_s && t < timeline_.settled_s &&
           on_table) {
         lost_ = true;
       }
@@ -953,11 +978,22 @@ std::array<ArmDmps, 2> library_dmps(const BoxCarryConfig& c, const Timeline& tl,
 }
 
 // Whether both hands reach their waypoints (grasp, lifted, carried; at the grasp's orientation)
-// by inverse kinematics from the start configuration; `miss` names the first one missed.
+// by inverse kinematics from the start configuration; `miss` names the first one missed. The
+// demonstrations' waypoints (with the second arm's offsets) are checked on position only: there
+// the orientation is the impedance's to keep as well as the arm can. A friction grasp holds the
+// object only while both palms lie flat on its sides, so with `grasp.mode=friction` the object's
+// own level path (lifted and carried, without the offsets) is checked on the full pose as well:
+// where no configuration keeps a palm facing the object, the object turns in the palms.
 struct Reach {
   bool ok = true;
   std::string miss;
 };
+
+// How far from flat on the object's side a palm may be for a friction grasp [deg]: measured,
+// the default box turned in the palms once one tilted by 0.3 degrees and lost two of its four
+// contact points; the inverse kinematics reaches a reachable pose within 0.06 degrees (its
+// tolerance, 1e-3 rad), so this only separates reachable from unreachable poses.
+constexpr double kPalmFlatDeg = 0.25;
 
 Reach check_reach(const BoxCarryConfig& c, const RobotModel& model, const Eigen::VectorXd& q0,
                   const GraspPlan& plan) {
@@ -966,35 +1002,54 @@ Reach check_reach(const BoxCarryConfig& c, const RobotModel& model, const Eigen:
   static constexpr const char* kArm[2] = {"right", "left"};
   static constexpr const char* kChain[2] = {"right_arm", "left_arm"};
   RobotData data(model);
-  IkParams ik;
-  ik.max_iterations = 300;
-  // Position only: the orientation is the impedance's to keep as well as the arm can.
-  ik.orientation = false;
+  IkParams position_ik;
+  position_ik.max_iterations = 300;
+  position_ik.orientation = false;
+  IkParams pose_ik = position_ik;
+  pose_ik.orientation = true;
+  const bool flat_palms = c.grasp_mode == GraspMode::kFriction;
+  const Eigen::Vector3d carry(c.carry_x_m, c.carry_y_m, 0.0);
+  const Eigen::Vector3d lift(0.0, 0.0, c.lift_m);
   for (int a = 0; a < 2; ++a) {
     const ArmWaypoints& w = plan.arm[static_cast<std::size_t>(a)];
     const Eigen::Vector3d lifted =
-        w.grasp + Eigen::Vector3d(0.0, 0.0, c.lift_m + w.extra_lift_m) + w.extra_out_m * w.outward;
+        w.grasp + lift + Eigen::Vector3d(0.0, 0.0, w.extra_lift_m) + w.extra_out_m * w.outward;
     struct Waypoint {
       const char* name;
       Eigen::Vector3d p;
       double hip_turn_rad;
+      bool pose;
     };
-    const Waypoint waypoints[] = {
-        {"grasp point", w.grasp, 0.0},
-        {"lifted point", lifted, 0.0},
-        {"carried point", lifted + Eigen::Vector3d(c.carry_x_m, c.carry_y_m, 0.0), hip_turn_rad}};
-    Eigen::VectorXd q = q0;
-    for (const auto& [name, p, turn_rad] : waypoints) {
-      q[hip.value] = q0[hip.value] + turn_rad;
-      Eigen::Isometry3d X_WTarget = Eigen::Isometry3d::Identity();
-      X_WTarget.linear() = w.q_grasp.toRotationMatrix();
-      X_WTarget.translation() = p;
-      const IkResult r = solve_ik(model, data, model.chain(kChain[a]), X_WTarget, ik, q);
-      if (r.position_error_m > c.reach_tolerance_m) {
-        return {false, std::string("the ") + kArm[a] + " hand cannot reach its " + name + " (" +
-                           metres(p.x()) + ", " + metres(p.y()) + ", " + metres(p.z()) +
-                           ") m in W: inverse kinematics stops " + metres(r.position_error_m) +
-                           " m short"};
+    // Each path is solved in order, every waypoint from the previous one's configuration.
+    const Waypoint demonstration[] = {{"grasp point", w.grasp, 0.0, flat_palms},
+                                      {"lifted point", lifted, 0.0, false},
+                                      {"carried point", lifted + carry, hip_turn_rad, false}};
+    const Waypoint level[] = {
+        {"lifted point with its palm flat on the object", w.grasp + lift, 0.0, true},
+        {"carried point with its palm flat on the object", w.grasp + lift + carry, hip_turn_rad,
+         true}};
+    const std::span<const Waypoint> paths[] = {
+        demonstration, flat_palms ? std::span<const Waypoint>(level) : std::span<const Waypoint>()};
+    for (const std::span<const Waypoint> path : paths) {
+      Eigen::VectorXd q = q0;
+      for (const auto& [name, p, turn_rad, pose] : path) {
+        q[hip.value] = q0[hip.value] + turn_rad;
+        Eigen::Isometry3d X_WTarget = Eigen::Isometry3d::Identity();
+        X_WTarget.linear() = w.q_grasp.toRotationMatrix();
+        X_WTarget.translation() = p;
+        const IkResult r = solve_ik(model, data, model.chain(kChain[a]), X_WTarget,
+                                    pose ? pose_ik : position_ik, q);
+        const double tilt_deg = r.orientation_error_rad * 180.0 / std::numbers::pi;
+        if (r.position_error_m > c.reach_tolerance_m || (pose && tilt_deg > kPalmFlatDeg)) {
+          return {
+              false,
+              std::string("the ") + kArm[a] + " hand cannot reach its " + name + " (" +
+                  metres(p.x()) + ", " + metres(p.y()) + ", " + metres(p.z()) +
+                  ") m in W: inverse kinematics stops " + metres(r.position_error_m) + " m" +
+                  (pose ? " and " + format_double(std::round(tilt_deg * 100.0) / 100.0) + " degrees"
+                        : "") +
+                  " short"};
+        }
       }
     }
   }
@@ -1059,6 +1114,7 @@ class BoxCarryTask final : public Task {
         X_WTcp0[static_cast<std::size_t>(a)] = probe.tcp_pose(a);
       }
     }
+    if (c.grasp_mode == GraspMode::kFriction) refuse_weak_grip(c);
     const double width_m = object_width_m(c);
     const GraspPlan plan = plan_grasp(c, X_WTcp0, width_m);
     refuse_out_of_reach(c, *model, q0, X_WTcp0, plan);
@@ -1185,6 +1241,29 @@ class BoxCarryTask final : public Task {
 
   // The library's Gaussian process interpolates between its widths; beyond them it falls back
   // to the library's mean, which is no DMP for the scenario's width.
+  // A friction grasp whose palms would have to reach deeper into the object than its own
+  // half width (or that has no friction at all) cannot press hard enough to hold it.
+  static void refuse_weak_grip(const BoxCarryConfig& c) {
+    const double mu = c.hand_friction * c.box_friction;
+    const double limit_m = 0.5 * object_width_m(c);
+    if (mu > 0.0 && squeeze_depth_m(c) <= limit_m) return;
+    if (mu <= 0.0) {
+      throw InputError(
+          "grasp.mode = friction cannot hold the object: hand.friction * "
+          "box.friction = 0, and without friction the palms hold nothing");
+    }
+    const double needed_n = squeeze_depth_m(c) * c.impedance.stiffness_xy_n_per_m;
+    throw InputError(
+        "grasp.mode = friction cannot hold the object: hand.friction * box.friction = " +
+        format_double(mu) + " needs " + format_double(std::round(needed_n)) +
+        " N per palm (grasp.safety_factor = " + format_double(c.grip_safety) +
+        ", grasp.min_force_n = " + format_double(c.grip_min_n) +
+        "), more than impedance.stiffness_xy_n_per_m = " +
+        format_double(c.impedance.stiffness_xy_n_per_m) +
+        " N/m presses with the palm at most half the object's width (" + metres(limit_m) +
+        " m) inside its side");
+  }
+
   static void refuse_outside_library(const BoxCarryConfig& c) {
     const bool box = c.object == CarriedObject::kBox;
     const auto& widths = box ? kBoxLibraryWidths : kBowlLibraryDiameters;
