@@ -1,9 +1,11 @@
 #include "tandem/tasks/bullet_arms.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <utility>
 
 #include "tandem/core/check.hpp"
+#include "tandem/core/format.hpp"
 #include "tandem/core/input_error.hpp"
 #include "tandem/robots/gravity.hpp"
 #include "tandem/robots/kinematics.hpp"
@@ -140,6 +142,17 @@ void BulletArmsWorld::set_robot_configuration(int arm, const Eigen::Ref<const Ei
   keep_posture(arms_[static_cast<std::size_t>(arm)].robot);
 }
 
+void BulletArmsWorld::set_tool_load(int arm, BodyHandle body, double mass_kg) {
+  TANDEM_CHECK(arm >= 0 && arm < arms(), "arm index of this world");
+  if (!std::isfinite(mass_kg) || mass_kg < 0.0) {
+    throw InputError("arm " + std::to_string(arm) +
+                     ": tool load mass must be finite and >= 0, got " + format_double(mass_kg));
+  }
+  Arm& a = arms_[static_cast<std::size_t>(arm)];
+  a.load = body;
+  a.load_mass_kg = mass_kg;
+}
+
 Eigen::Isometry3d BulletArmsWorld::tcp_pose(int arm) {
   TANDEM_CHECK(arm >= 0 && arm < arms(), "arm index of this world");
   const Arm& a = arms_[static_cast<std::size_t>(arm)];
@@ -178,6 +191,14 @@ void BulletArmsWorld::observe(int arm, ArmObservation& o) {
     const Eigen::Isometry3d X_WLi = link_pose_W(robot.data, robot.X_WB, LinkIndex{i});
     mass_kg += link.mass_kg;
     moment_W += link.mass_kg * (X_WLi * link.p_LCom_L);
+  }
+  if (a.load_mass_kg > 0.0) {
+    mass_kg += a.load_mass_kg;
+    moment_W += a.load_mass_kg * scene_.world().body_pose(a.load).translation();
+  }
+  if (scene_.world().steps() == 0) {
+    o.F_env_W.setZero();  // no reading yet
+    return;
   }
   const Eigen::Isometry3d X_WS =
       link_pose_W(robot.data, robot.X_WB, LinkIndex{a.sensor_link}) * a.X_LS;

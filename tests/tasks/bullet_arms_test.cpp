@@ -145,6 +145,87 @@ TEST(BulletArms, APadPressedIntoATableReadsTheImpedanceForce) {
   EXPECT_LT(f.head<2>().norm(), 0.05 * 1000.0 * depth_m);
 }
 
+// ARMAR-III's right hand holds a 50 g sponge welded under it (table-wipe's tool). At rest in free
+// air the raw wrist reading is the weight of hand and sponge in the sensor frame (the weld's
+// constraint force carries the sponge); with the sponge's load data set, the observed wrench is
+// zero: below 0.25 N at every tick of the last 0.2 s, half the sponge's 0.49 N weight, so an
+// uncompensated sponge fails it (measured: 0.49 N without the load, under 0.1 N with it: the weld's
+// iterative solve leaves a step-to-step jitter of about 0.08 N). Two orientations of the hand:
+// table-wipe's start (wrist bent 0.85 rad, the hand 47 degrees below the horizontal) and the
+// wrist bent 0.45 rad (the hand 23 degrees steeper). Before the first physics step the sensor has
+// read nothing and the observed wrench is zero, not minus the tool's weight.
+TEST(BulletArms, AHeldToolLoadIsCompensatedAtRestInFreeAir) {
+  constexpr double kSpongeKg = 0.05;
+  const double g = 9.81;
+  for (const double wrist2_rad : {0.85, 0.45}) {
+    for (const bool with_load : {false, true}) {
+      SCOPED_TRACE("wrist2 " + std::to_string(wrist2_rad) + (with_load ? " with" : " without") +
+                   " the load");
+      SceneSpec spec;
+      spec.robots.push_back(
+          {"armar", "robots/armar3/armar3.urdf", Eigen::Isometry3d::Identity(), true, {}});
+      spec.sensors.push_back({"wrist", "armar", "right_hand"});
+      BodySpec sponge;
+      sponge.name = "sponge";
+      sponge.shape = BodyShape::kMesh;
+      sponge.mesh = "meshes/sponge.stl";
+      sponge.mass_kg = kSpongeKg;
+      spec.bodies.push_back(sponge);
+      BulletArmsWorld world(build_scene(spec, assets()), {{"armar", "right_arm", "wrist"}});
+      const RobotModel& model = *world.scene().robot_model("armar");
+      Eigen::VectorXd q = model.neutral_configuration();
+      q[model.dof_index("right_shoulder1").value] = -0.15;
+      q[model.dof_index("right_elbow").value] = -1.3;
+      q[model.dof_index("right_wrist2").value] = wrist2_rad;
+      world.set_robot_configuration(0, q);
+      World& w = world.scene().world();
+      const MultiBodyHandle armar = world.scene().robot("armar");
+      const int hand = w.multibody(armar).link_index("right_hand");
+      // The sponge level, 45 mm under the TCP (as table-wipe holds it), welded to the hand.
+      Eigen::Isometry3d X_WSponge = Eigen::Isometry3d::Identity();
+      X_WSponge.translation() = world.tcp_pose(0).translation() - Eigen::Vector3d(0, 0, 0.045);
+      w.set_body_pose(world.scene().body("sponge"), X_WSponge);
+      w.make_grasp(armar, hand, world.scene().body("sponge"));
+      if (with_load) world.set_tool_load(0, world.scene().body("sponge"), kSpongeKg);
+      ArmObservation o;
+      world.observe(0, o);
+      EXPECT_EQ(o.F_env_W, Vector6d::Zero());  // no reading before the first step
+      // table-wipe's impedance at 500 Hz, the hand held where it is.
+      ArmCommand command;
+      command.X_WT = o.X_WTcp;
+      command.stiffness_n_per_m = Eigen::Vector3d(1000.0, 1000.0, 500.0);
+      command.damping_ns_per_m = Eigen::Vector3d::Constant(60.0);
+      command.stiffness_nm_per_rad = Eigen::Vector3d::Constant(100.0);
+      command.damping_nms_per_rad = Eigen::Vector3d::Constant(1.0);
+      double worst_n = 0.0;
+      Eigen::Vector3d mean_N = Eigen::Vector3d::Zero();
+      for (int tick = 0; tick < 1000; ++tick) {
+        world.observe(0, o);
+        if (tick >= 900) {
+          worst_n = std::max(worst_n, o.F_env_W.head<3>().norm());
+          mean_N += o.F_env_W.head<3>() / 100.0;
+        }
+        world.command(0, command);
+        world.step();
+        world.step();
+      }
+      EXPECT_LT(o.V_WTcp_W.head<3>().norm(), 1e-3);  // at rest
+      // The raw reading: hand (0.7 kg) and sponge hanging from the sensor, in S.
+      const Eigen::Isometry3d X_WS = w.multibody(armar).link_pose(hand);
+      const Eigen::Vector3d weight_S =
+          (0.7 + kSpongeKg) * (X_WS.linear().transpose() * Eigen::Vector3d(0.0, 0.0, -g));
+      const Wrench& raw_S = w.sensor_wrench(world.scene().sensor("wrist"));
+      EXPECT_LT((raw_S.head<3>() - weight_S).norm(), 0.25) << raw_S.transpose();
+      if (with_load) {
+        EXPECT_LT(worst_n, 0.25) << mean_N.transpose();
+      } else {
+        // The sponge's weight: the tool seems to pull up on its environment by m g.
+        EXPECT_NEAR(mean_N.z(), kSpongeKg * g, 0.1) << mean_N.transpose();
+      }
+    }
+  }
+}
+
 TEST(BulletArms, UnknownNamesAreInputErrors) {
   SceneSpec spec;
   spec.robots.push_back({"lwr", "robots/lwr/lwr.urdf", Eigen::Isometry3d::Identity(), true, {}});

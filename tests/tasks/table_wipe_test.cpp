@@ -213,6 +213,59 @@ TEST(TableWipe, TheHeldSpongeWipesInContact) {
   }
 }
 
+// ARMAR-III holding the sponge (issue 10): the wrist reads the table, not its hand. Two causes made
+// it read about 7 N before anything touched: the sponge's weight was tared once at tick 1, while
+// the hand swung towards the path's first point, and the idle left arm's joint servo chattered
+// (see arm_specs()), shaking the right hand. Now the sponge's mass is the arm's load data and the
+// left arm is held stably. So the approach cannot find contact before the sponge can reach the
+// table (its face is 35 mm above it at the start; at 0.04 m/s that takes 0.875 s, measured 0.936 s
+// with the impedance's lag), a table out of reach is never found (the run fails instead of
+// wiping the air), and with Direct the sponge stays on the table from the second period on
+// (measured 100 % in every period, with velocity-resolved adaptation too). What does not hold:
+// the force error stays above the 2 N goal (measured 3.3 to 4.0 N RMS with Direct, 3.2 N
+// velocity-resolved: the sponge's contact itself chatters, its normal force jumping between 2 and
+// 20 N from one step to the next as its contact points come and go; the LWR's sponge 1.1 to 1.3
+// N), and Diff at its default gain presses at about 45 N (at adapt.k_diff = 2e-4: 100 % contact
+// and 3.4 N RMS); both are left out here.
+TEST(TableWipe, ArmarHoldingTheSpongeFindsTheTableByTouch) {
+  const std::map<std::string, std::string> armar{
+      {"robot", "armar3"}, {"sponge.mesh", "true"}, {"control.rate_hz", "500"}, {"periods", "4"}};
+  const RunOutcome o = run_wipe("direct", armar);
+  ASSERT_EQ(o.result.cycles.size(), 4U) << describe(o);
+  EXPECT_GT(o.result.metrics.get("contact_time_s"), 0.8 * 0.035 / 0.04);
+  for (std::size_t p = 1; p < o.result.cycles.size(); ++p) {
+    EXPECT_GE(o.result.cycles[p].get("contact_fraction"), 0.95) << describe(o);
+  }
+  std::map<std::string, std::string> air = armar;
+  air["table.below_m"] = "0.5";
+  air["periods"] = "1";
+  const RunOutcome in_air = run_wipe("direct", air);
+  EXPECT_NE(in_air.result.status.to_string().find("table_out_of_reach"), std::string::npos)
+      << describe(in_air);
+}
+
+// The transfer with the sponge: the path the LWR learned (with its pad, Diff) replayed on ARMAR-III
+// holding the sponge keeps it on the table at least 95 % of each of the first three periods
+// (measured 100 % with Direct and velocity-resolved adaptation; the force error is the sponge's,
+// above: 3.3 to 6.8 N RMS per period).
+TEST(TableWipe, APathLearnedOnTheLwrIsReplayedOnArmarHoldingTheSponge) {
+  const std::string saved = ::testing::TempDir() + "table_wipe_sponge_transfer.json";
+  ASSERT_TRUE(run_wipe("diff", {{"dmp.save", saved}}).result.status.is_ok());
+  for (const char* controller : {"direct", "velocity-resolved"}) {
+    const RunOutcome armar = run_wipe(controller, {{"robot", "armar3"},
+                                                   {"sponge.mesh", "true"},
+                                                   {"control.rate_hz", "500"},
+                                                   {"periods", "3"},
+                                                   {"dmp.from", saved}});
+    SCOPED_TRACE(controller);
+    ASSERT_EQ(armar.result.cycles.size(), 3U) << describe(armar);
+    for (const MetricSet& period : armar.result.cycles) {
+      EXPECT_GE(period.get("contact_fraction"), 0.95) << describe(armar);
+    }
+  }
+  std::filesystem::remove(saved);
+}
+
 // Coaching (P1 V) along x, by the tutor's push (felt only by the wrist sensor) and by the marker's
 // gesture field: the learned path (the DMP's command) moves at least 5 mm inside the coached window
 // (60 degrees around 90 by default; measured 11.2 mm pushed, 9.3 mm by gesture) between the period

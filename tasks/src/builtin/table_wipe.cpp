@@ -104,12 +104,17 @@ WipeRobot wipe_robot(RobotKind kind) {
 // held level under the tool with its long side along x: its top 15 mm below the TCP, so that its
 // face is also below ARMAR's tilted hand.
 constexpr double kSpongeBelowTcpM = 0.045;
+// The sponge's mass: the arm's load data, compensated in the wrist's reading like the tool's [kg].
+constexpr double kSpongeMassKg = 0.05;
 const Eigen::Vector2d kSpongeHalfM(0.05, 0.035);
 // The approach stops when the TCP lags this far above its descending target [m]: the arm cannot
 // go lower there.
 constexpr double kLostTrackM = 0.05;
 // The approach ends when the wrist has read half the reference force over this many ticks.
 constexpr int kContactTicks = 3;
+// Joint servo gains of ARMAR's idle left arm [N m/rad, N m s/rad] (arm_specs()).
+constexpr double kIdleArmStiffness = 50.0;
+constexpr double kIdleArmDamping = 1.0;
 // Cells of the wiped-area grid [m].
 constexpr double kCellM = 0.005;
 // The gesture's marker is held this far to the side (+y of W) of the path, clear of the arm [m].
@@ -370,11 +375,9 @@ std::shared_ptr<const TriangleMesh> surface_mesh(const TableWipeConfig& c, doubl
 class WipeController final : public ArmController {
  public:
   WipeController(const TableWipeConfig& c, ForceAdaptationMethod method, PeriodicDmp dmp,
-                 const PeriodicDmpState& initial, const Eigen::Isometry3d& X_WT0, double dt_s,
-                 bool tare)
+                 const PeriodicDmpState& initial, const Eigen::Isometry3d& X_WT0, double dt_s)
       : c_(c),
         dt_s_(dt_s),
-        tare_(tare),
         dmp_(std::move(dmp)),
         state_(initial),
         start_state_(initial),
@@ -402,10 +405,8 @@ class WipeController final : public ArmController {
   }
 
   void step(const ArmObservation& o, const PeerMessage* /*peer*/, ArmCommand& command) override {
-    // The pad presses down on the table. A held sponge's weight is not the robot's: the wrist is
-    // tared once, at rest after the first physics step.
-    if (tare_ && o.tick == 1) bias_n_ = -o.F_env_W[2];
-    measured_n_ = -o.F_env_W[2] - bias_n_;
+    // The pad presses down on the table (a held sponge's weight is compensated with the tool's).
+    measured_n_ = -o.F_env_W[2];
     tcp_W_ = o.X_WTcp.translation();
     command.mode = CommandMode::kImpedance;
     command.X_WT = X_WT0_;
@@ -513,8 +514,6 @@ class WipeController final : public ArmController {
 
   const TableWipeConfig& c_;
   double dt_s_;
-  bool tare_;
-  double bias_n_ = 0.0;
   PeriodicDmp dmp_;
   PeriodicDmpState state_;
   PeriodicDmpState start_state_;
@@ -945,7 +944,7 @@ class TableWipeTask final : public BoundTask<TableWipeConfig> {
     // The approach starts above the path's first point.
     Eigen::Isometry3d X_WStart = X_WT0;
     X_WStart.translation().x() = initial.y[0];
-    WipeController arm(c, method, std::move(dmp), initial, X_WStart, dt_s, holds_sponge(c));
+    WipeController arm(c, method, std::move(dmp), initial, X_WStart, dt_s);
 
     SceneSpec spec = scene_spec(c, robot, table_centre, table_length_m, true, p_WSponge);
     if (c.coach_mode == CoachMode::kGesture) {
@@ -960,11 +959,13 @@ class TableWipeTask final : public BoundTask<TableWipeConfig> {
     BulletArmsWorld world(build_scene(spec, *context.assets), arm_specs(robot));
     world.set_robot_configuration(0, q0);
     if (holds_sponge(c)) {
-      // The hand holds the sponge where it was placed (a weld, felt by the wrist sensor).
+      // The hand holds the sponge where it was placed (a weld, felt by the wrist sensor); its
+      // mass is the arm's load data.
       Scene& scene = world.scene();
       const MultiBodyHandle handle = scene.robot(robot.name);
       scene.world().make_grasp(handle, scene.world().multibody(handle).link_index(robot.tool_link),
                                scene.body("sponge"));
+      world.set_tool_load(0, scene.body("sponge"), kSpongeMassKg);
     }
     const MultiBodyHandle robot_handle = world.scene().robot(robot.name);
     TutorWorld tutor(
@@ -1027,8 +1028,21 @@ class TableWipeTask final : public BoundTask<TableWipeConfig> {
  private:
   static bool holds_sponge(const TableWipeConfig& c) { return c.sponge_mesh; }
 
+  // ARMAR's idle left arm is held where it was set by the robot's joint servo, with gains of its
+  // own: the servo's default damping (100 N m s/rad, for the platform and the hip) is far past the
+  // explicit step's stability bound c < 2 M_ii / dt of its light forearm and wrist (M_ii of a few
+  // 1e-3 kg m^2: the bound is a few N m s/rad at 1 ms). There it chattered at half the physics
+  // rate against its velocity limit and shook the robot: the right wrist read its own hand's
+  // shaking, +-1.7 N per axis sampled at one phase by a 500 Hz control, as a steady force.
   static std::vector<ArmSpec> arm_specs(const WipeRobot& robot) {
-    return {{robot.name, robot.chain, "wrist"}};
+    ArmSpec arm{robot.name, robot.chain, "wrist"};
+    if (std::string_view(robot.name) == "armar") {
+      for (const char* joint : {"left_shoulder1", "left_shoulder2", "left_upperarm", "left_elbow",
+                                "left_underarm", "left_wrist1", "left_wrist2"}) {
+        arm.servo_dofs.push_back({joint, kIdleArmStiffness, kIdleArmDamping});
+      }
+    }
+    return {arm};
   }
 
   // The start configuration: the LWR's pad face down (its normal within 2.4 degrees of -z) 0.62 m
@@ -1138,7 +1152,7 @@ class TableWipeTask final : public BoundTask<TableWipeConfig> {
       sponge.name = "sponge";
       sponge.shape = BodyShape::kMesh;
       sponge.mesh = "meshes/sponge.stl";
-      sponge.mass_kg = 0.05;
+      sponge.mass_kg = kSpongeMassKg;
       sponge.X_WB.translation() = X_WSponge;
       sponge.material.friction = 1.0;  // friction coefficients multiply: the table's is the pair's
       spec.bodies.push_back(sponge);

@@ -53,9 +53,12 @@ struct ArmSpec {
 /// Observation of an arm (ArmObservation): its chain's joint positions and velocities as
 /// Bullet integrates them, its TCP pose and twist in W from the robot model at its base pose,
 /// and its wrist reading turned into the wrench the tool exerts on its environment: the sensor
-/// reading minus the tool's known static weight (its links' URDF masses and centres of mass),
-/// negated, moved to the TCP and rotated into W. The tool's inertia is not compensated: an
-/// accelerating tool reads -m a, as on a robot.
+/// reading minus the tool's known static weight (its links' URDF masses and centres of mass, and
+/// the load of a body it holds, set_tool_load()), negated, moved to the TCP and rotated into W.
+/// The tool's inertia is not compensated: an accelerating tool reads -m a, as on a robot. Before
+/// the world's first physics step the sensor has measured nothing and F_env_W is zero (the tool
+/// stands at rest where set_robot_configuration() put it: it would read its weight, which is
+/// subtracted).
 ///
 /// The observed TCP twist is the TCP's in W, every moving dof of the robot included; the twist the
 /// impedance damps towards is the chain's own, relative to the chain's root link, so a controller
@@ -94,6 +97,12 @@ class BulletArmsWorld final : public EpisodeWorld {
   /// (a torso turning while the arms carry): the servo pulls it there from the next physics
   /// step on. Does not allocate.
   void set_hold_target(int arm, DofIndex dof, double q);
+  /// The load data of a body the arm's tool holds for good (a sponge welded to the hand): from
+  /// now on observe() subtracts its weight, `mass_kg` at the body's origin (its centre of mass in
+  /// Bullet), from the wrist's reading as it does the tool links'. Mass 0 removes the load. The
+  /// weld itself is the task's (World::make_grasp); a load that is not welded to the tool reads
+  /// minus its weight. Throws InputError for a negative or non-finite mass.
+  void set_tool_load(int arm, BodyHandle body, double mass_kg);
   /// The TCP pose of an arm for the robot's current joint positions.
   Eigen::Isometry3d tcp_pose(int arm);
   /// The base pose X_WB of an arm's robot.
@@ -123,6 +132,8 @@ class BulletArmsWorld final : public EpisodeWorld {
     int sensor_link = 0;
     Eigen::Isometry3d X_LS = Eigen::Isometry3d::Identity();
     std::vector<int> tool_links;  // the sensor's link and every link distal to it, with mass
+    BodyHandle load;              // set_tool_load()
+    double load_mass_kg = 0.0;
     CartesianImpedanceParams impedance;
     CartesianTarget target;
     Eigen::VectorXd tau;     // this arm's torques on its robot's dofs
