@@ -5,6 +5,7 @@ add_library(tandem_robots STATIC
   src/robot_data.cpp
   src/kinematics.cpp
   src/gravity.cpp
+  src/dynamics.cpp
   src/cartesian_impedance.cpp
   src/ik.cpp
   src/reachability_map.cpp

@@ -28,6 +28,13 @@ struct RobotData {
   /// Per link: mass [kg] and first mass moment sum(m p_BCom) [kg m] in B of the subtree it roots.
   std::vector<double> subtree_mass_kg;
   std::vector<Eigen::Vector3d> subtree_moment_B;
+  /// Per link, scratch of inverse_dynamics() (in B): angular velocity and acceleration, the
+  /// acceleration of the link origin, and the force and moment (about the origin) it carries.
+  std::vector<Eigen::Vector3d> w_B;
+  std::vector<Eigen::Vector3d> dw_B;
+  std::vector<Eigen::Vector3d> dv_B;
+  std::vector<Eigen::Vector3d> f_B;
+  std::vector<Eigen::Vector3d> n_B;
   /// Chain Jacobian scratch (6 x num_dofs of the model; chains use the leading columns).
   Matrix6Xd J;
   /// Joint-space scratch of size num_dofs.
