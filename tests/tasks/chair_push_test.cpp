@@ -232,7 +232,65 @@ TEST(ChairPush, ObstaclesFromAFile) {
         << e.what();
   }
   EXPECT_THROW(run_chair("chair-control", {{"obstacle.layout", "file"}}), InputError);
+  const auto sized = dir / "sized.toml";
+  std::ofstream(sized) << "[[obstacle]]\nx_m = 0.0\ny_m = 0.0\nsize_x_m = 0.01\n";
+  try {
+    run_chair("chair-control", {{"obstacle.layout", "file"}, {"obstacle.file", sized.string()}});
+    ADD_FAILURE() << "a 1 cm obstacle was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(sized.string() +
+                                         ":1: obstacle 1: size_x_m must be a number in [0.05, 4]"),
+              std::string::npos)
+        << e.what();
+  }
+  const auto unknown = dir / "unknown.toml";
+  std::ofstream(unknown) << "[[obstacle]]\nx_m = 0.0\ny_m = 0.0\nyaw_deg = 10\n";
+  try {
+    run_chair("chair-control", {{"obstacle.layout", "file"}, {"obstacle.file", unknown.string()}});
+    ADD_FAILURE() << "an unknown key was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown key 'yaw_deg'"), std::string::npos) << e.what();
+  }
   std::filesystem::remove_all(dir);
+}
+
+// Two walls from a file box the robot in, east and north of its start (a 0.2 x 2 m wall and a
+// 1.6 x 0.2 m one meeting at a corner): no single via point leads out, since the way to the
+// chair goes west past the north wall's end, then north, then east (or south round the east
+// wall). The planner's grid search finds it, the platform drives it (measured: out to x -3.0,
+// then north to y 0), and the chair still ends under the table (measured 8 mm, 0.4 degrees).
+TEST(ChairPush, TheApproachFindsItsWayOutOfACorner) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("tandem_chair_walls_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto walls = dir / "walls.toml";
+  std::ofstream(walls) << "[[obstacle]]\nx_m = -0.6\ny_m = -1.8\nsize_x_m = 0.2\nsize_y_m = 2.0\n"
+                          "[[obstacle]]\nx_m = -1.5\ny_m = -0.8\nsize_x_m = 1.6\nsize_y_m = 0.2\n";
+  const RunOutcome o = run_chair(
+      "chair-control",
+      {{"obstacle.layout", "file"}, {"obstacle.file", walls.string()}, {"robot.y_m", "-1.7"}});
+  std::filesystem::remove_all(dir);
+  EXPECT_TRUE(o.result.status.is_ok()) << describe(o);
+  EXPECT_GT(o.result.metrics.get("min_obstacle_clearance_m"), 0.0);
+  EXPECT_LE(o.result.metrics.get("final_position_error_m"), 0.05);
+  EXPECT_LE(o.result.metrics.get("final_yaw_error_deg"), 5.0);
+  // The platform first goes west beyond the north wall's end (x -2.3 less the robot's 0.6 m
+  // envelope), and only then north past that wall (y -0.7 plus the envelope) while still west of
+  // the east wall.
+  const int x = o.trace.find_column("platform_x_m");
+  const int y = o.trace.find_column("platform_y_m");
+  ASSERT_GE(x, 0);
+  ASSERT_GE(y, 0);
+  double west_at = -1.0;
+  double north_at = -1.0;
+  for (std::size_t row = 0; row < o.trace.rows(); ++row) {
+    const double t = o.trace.time_s(row);
+    if (west_at < 0.0 && o.trace.value(row, x) < -2.8) west_at = t;
+    if (north_at < 0.0 && o.trace.value(row, y) > -0.1 && o.trace.value(row, x) < -1.5)
+      north_at = t;
+  }
+  EXPECT_GT(west_at, 0.0) << "the platform never went west of the north wall";
+  EXPECT_GT(north_at, west_at) << "it went north past the wall after going west";
 }
 
 TEST(ChairPush, RefusesAChairStandingInTheTable) {

@@ -55,6 +55,7 @@
 #include <memory>
 #include <numbers>
 #include <optional>
+#include <queue>
 #include <random>
 #include <sstream>
 #include <string>
@@ -228,7 +229,8 @@ ParamBinding<ChairPushConfig> make_binding() {
            "behind: no grasp); file (the boxes of obstacle.file)");
   b.optional_file("obstacle.file", &C::obstacle_file,
                   "obstacle.layout=file: a TOML file of [[obstacle]] tables, each with x_m and "
-                  "y_m, the centre in W of a 0.5 m box");
+                  "y_m, the centre in W of an axis-aligned box, and optionally size_x_m and "
+                  "size_y_m, its footprint (0.5 m unless given)");
   b.choice("grasp.hands", &C::hands, kHands, HandChoice::kAuto,
            "auto: both hands when feasible, else the one-hand grasp with the better "
            "manipulability; left, right, both: only that grasp is considered");
@@ -458,13 +460,17 @@ ChairGeometry chair_geometry(double mass_kg) {
   return g;
 }
 
-// An axis-aligned obstacle box on the floor [m, in W].
+// An axis-aligned obstacle box on the floor [m, in W]: its centre and its footprint's size
+// along x and y (the layouts' boxes are 0.5 m squares).
 struct Obstacle {
   Eigen::Vector2d centre;
+  Eigen::Vector2d size = Eigen::Vector2d::Constant(kObstacleSizeM);
+  Eigen::Vector2d half() const { return 0.5 * size; }
 };
 
-// The obstacles of a TOML file: [[obstacle]] tables with x_m and y_m [m, in W]. InputError
-// naming the file, the place and what was expected.
+// The obstacles of a TOML file: [[obstacle]] tables with x_m and y_m [m, in W], and optionally
+// size_x_m and size_y_m (the footprint, 0.5 m unless given). InputError naming the file, the
+// place and what was expected.
 std::vector<Obstacle> read_obstacle_file(const std::filesystem::path& path) {
   if (path.empty()) {
     throw InputError("obstacle.layout file needs obstacle.file (a TOML file of [[obstacle]])");
@@ -489,20 +495,39 @@ std::vector<Obstacle> read_obstacle_file(const std::filesystem::path& path) {
   std::vector<Obstacle> out;
   for (std::size_t i = 0; i < list->size(); ++i) {
     const toml::table* entry = (*list)[i].as_table();
+    const auto line = entry != nullptr ? entry->source().begin.line : 0;
+    const auto where = [&] {
+      return path.string() + ":" + std::to_string(line) + ": obstacle " + std::to_string(i + 1) +
+             ": ";
+    };
+    if (entry != nullptr) {
+      for (const auto& [key, value] : *entry) {
+        const std::string_view k = key.str();
+        if (k != "x_m" && k != "y_m" && k != "size_x_m" && k != "size_y_m") {
+          throw InputError(where() + "unknown key '" + std::string(k) +
+                           "' (expected x_m, y_m, size_x_m, size_y_m)");
+        }
+      }
+    }
     const auto coordinate = [&](const char* key) {
       const std::optional<double> v =
           entry != nullptr ? (*entry)[key].value<double>() : std::nullopt;
       if (!v || !std::isfinite(*v) || std::abs(*v) > 4.0) {
-        const auto line = entry != nullptr ? entry->source().begin.line : 0;
-        throw InputError(path.string() + ":" + std::to_string(line) + ": obstacle " +
-                         std::to_string(i + 1) + ": " + key +
-                         " must be a number in [-4, 4] m (the room)");
+        throw InputError(where() + key + " must be a number in [-4, 4] m (the room)");
+      }
+      return *v;
+    };
+    const auto size = [&](const char* key) {
+      if (entry == nullptr || !entry->contains(key)) return kObstacleSizeM;
+      const std::optional<double> v = (*entry)[key].value<double>();
+      if (!v || !std::isfinite(*v) || *v < 0.05 || *v > 4.0) {
+        throw InputError(where() + key + " must be a number in [0.05, 4] m");
       }
       return *v;
     };
     const double x_m = coordinate("x_m");
     const double y_m = coordinate("y_m");
-    out.push_back({Eigen::Vector2d(x_m, y_m)});
+    out.push_back({Eigen::Vector2d(x_m, y_m), Eigen::Vector2d(size("size_x_m"), size("size_y_m"))});
   }
   return out;
 }
@@ -575,10 +600,9 @@ Planar chair_target(const ChairPushConfig& c, const Planar& table) {
   return table.compose({-0.5 * kTableDepthM + c.target_depth_m, 0.0, 0.0});
 }
 
-// Distance from p to an axis-aligned square obstacle's footprint.
+// Distance from p to an axis-aligned obstacle's footprint.
 double obstacle_distance(const Eigen::Vector2d& p, const Obstacle& o) {
-  const Eigen::Vector2d half = Eigen::Vector2d::Constant(0.5 * kObstacleSizeM);
-  return ((p - o.centre).cwiseAbs() - half).cwiseMax(0.0).norm();
+  return ((p - o.centre).cwiseAbs() - o.half()).cwiseMax(0.0).norm();
 }
 
 // Distance from p to the table's footprint (its top seen from above).
@@ -586,6 +610,21 @@ double table_distance(const Eigen::Vector2d& p, const Planar& table) {
   const Eigen::Vector2d local = table.inverse_apply(p);
   const Eigen::Vector2d half(0.5 * kTableDepthM, 0.5 * kTableWidthM);
   return (local.cwiseAbs() - half).cwiseMax(0.0).norm();
+}
+
+// Whether an obstacle's footprint overlaps the table's top: one holds a corner or an edge's
+// middle of the other, or the obstacle's centre lies under the table.
+bool overlaps_table(const Obstacle& o, const Planar& table) {
+  const Eigen::Vector2d table_half(0.5 * kTableDepthM, 0.5 * kTableWidthM);
+  for (const double u : {-1.0, 0.0, 1.0}) {
+    for (const double v : {-1.0, 0.0, 1.0}) {
+      const Eigen::Vector2d on_obstacle = o.centre + o.half().cwiseProduct(Eigen::Vector2d(u, v));
+      if (table_distance(on_obstacle, table) <= 0.0) return true;
+      const Eigen::Vector2d on_table = table.apply(table_half.cwiseProduct(Eigen::Vector2d(u, v)));
+      if (obstacle_distance(on_table, o) <= 0.0) return true;
+    }
+  }
+  return false;
 }
 
 // The grasp points on the chair's back in C: the left (+y) and right top corners, the TCP
@@ -1136,11 +1175,11 @@ class ChairPushHooks final : public EpisodeHooks {
     geo_platform_ =
         geometry_.add_sphere("platform", kPlatformRadiusM, Eigen::Isometry3d::Identity());
     for (std::size_t i = 0; i < obstacles.size(); ++i) {
-      footprints_.push_back({Planar{obstacles[i].centre.x(), obstacles[i].centre.y(), 0.0},
-                             Eigen::Vector2d::Constant(0.5 * kObstacleSizeM)});
+      footprints_.push_back(
+          {Planar{obstacles[i].centre.x(), obstacles[i].centre.y(), 0.0}, obstacles[i].half()});
       geo_obstacles_.push_back(geometry_.add_box(
           "obstacle_" + std::to_string(i),
-          Eigen::Vector3d(kObstacleSizeM, kObstacleSizeM, kObstacleHeightM),
+          Eigen::Vector3d(obstacles[i].size.x(), obstacles[i].size.y(), kObstacleHeightM),
           Planar{obstacles[i].centre.x(), obstacles[i].centre.y(), 0.0}.iso(0.5 *
                                                                             kObstacleHeightM)));
     }
@@ -1428,11 +1467,17 @@ Eigen::MatrixXd planar_demo(const std::vector<Planar>& via, const std::vector<do
 }
 
 // A collision-free route for a planar pose from `start` to `goal`: straight if it is free, else
-// through the one via point of a 0.2 m grid over the room (+-4 m) that gives the shortest free
-// route; `blocked` says whether a pose comes closer to an obstacle than the planner's margin.
-// Each leg is checked every 2 cm and 2 degrees (position and heading interpolated as the
-// minimum-jerk demonstration does); a start inside the margin may be left along the first leg.
-// Empty when no route is found.
+// the shortest route A* finds over an 8-connected grid of the room (+-4 m, `kRouteGridM`
+// spacing) between free nodes joined by free legs, from the start to the goal through the grid
+// nodes near each (within 1.5 spacings), and then shortened: from each kept point on, the
+// farthest later point it sees along a free leg is the next. `blocked` says whether a pose comes
+// closer to an obstacle than the planner's margin. The heading along the route follows the share
+// of the way from start to goal (at a point p: |p - start| / (|p - start| + |goal - p|)). Each leg
+// is checked every 2 cm and 2 degrees (position and heading interpolated as the minimum-jerk
+// demonstration does); a start inside the margin may be left along the first leg. Empty when no
+// route is found.
+constexpr double kRouteGridM = 0.1;
+
 template <class Blocked>
 std::vector<Planar> plan_route(const Planar& start, const Planar& goal, Blocked&& blocked) {
   const auto leg_free = [&](const Planar& a, const Planar& b) {
@@ -1451,19 +1496,110 @@ std::vector<Planar> plan_route(const Planar& start, const Planar& goal, Blocked&
     return true;
   };
   if (leg_free(start, goal)) return {start, goal};
-  double best = std::numeric_limits<double>::infinity();
-  std::vector<Planar> route;
-  for (double x = -4.0; x <= 4.0 + 1e-9; x += 0.2) {
-    for (double y = -4.0; y <= 4.0 + 1e-9; y += 0.2) {
-      const Eigen::Vector2d v(x, y);
-      const double length = (v - start.p()).norm() + (goal.p() - v).norm();
-      if (length >= best) continue;
-      const double share = (v - start.p()).norm() / length;
-      const Planar via{x, y, start.yaw + share * wrap(goal.yaw - start.yaw)};
-      if (blocked(via) || !leg_free(start, via) || !leg_free(via, goal)) continue;
-      best = length;
-      route = {start, via, goal};
+
+  // Grid nodes 0 .. n*n-1, then the start (n*n) and the goal (n*n + 1).
+  constexpr double kRoomM = 4.0;
+  const int n = static_cast<int>(std::lround(2.0 * kRoomM / kRouteGridM)) + 1;
+  const int start_id = n * n;
+  const int goal_id = n * n + 1;
+  const double total_yaw = wrap(goal.yaw - start.yaw);
+  const auto pose_of = [&](int id) {
+    if (id == start_id) return start;
+    if (id == goal_id) return goal;
+    const Eigen::Vector2d p(-kRoomM + (id % n) * kRouteGridM, -kRoomM + (id / n) * kRouteGridM);
+    const double from = (p - start.p()).norm();
+    const double to = (goal.p() - p).norm();
+    const double share = from + to > 0.0 ? from / (from + to) : 0.0;
+    return Planar{p.x(), p.y(), start.yaw + share * total_yaw};
+  };
+  std::vector<signed char> node_free(static_cast<std::size_t>(n * n), -1);
+  const auto is_free = [&](int id) {
+    signed char& f = node_free[static_cast<std::size_t>(id)];
+    if (f < 0) f = blocked(pose_of(id)) ? 0 : 1;
+    return f == 1;
+  };
+  // The grid nodes within 1.5 spacings of a point.
+  const auto near_nodes = [&](const Eigen::Vector2d& p, std::vector<int>& out) {
+    out.clear();
+    const int ci = static_cast<int>(std::lround((p.x() + kRoomM) / kRouteGridM));
+    const int cj = static_cast<int>(std::lround((p.y() + kRoomM) / kRouteGridM));
+    for (int j = cj - 2; j <= cj + 2; ++j) {
+      for (int i = ci - 2; i <= ci + 2; ++i) {
+        if (i < 0 || j < 0 || i >= n || j >= n) continue;
+        const int id = j * n + i;
+        if ((pose_of(id).p() - p).norm() <= 1.5 * kRouteGridM) out.push_back(id);
+      }
     }
+  };
+  std::vector<int> goal_nodes;
+  near_nodes(goal.p(), goal_nodes);
+  std::vector<double> cost(static_cast<std::size_t>(n * n + 2),
+                           std::numeric_limits<double>::infinity());
+  std::vector<int> parent(static_cast<std::size_t>(n * n + 2), -1);
+  std::vector<char> closed(static_cast<std::size_t>(n * n + 2), 0);
+  using Entry = std::pair<double, int>;  // (cost + heuristic, node): ties break on the node id
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
+  const auto relax = [&](int from, int to, double length) {
+    const double c = cost[static_cast<std::size_t>(from)] + length;
+    if (c >= cost[static_cast<std::size_t>(to)]) return;
+    cost[static_cast<std::size_t>(to)] = c;
+    parent[static_cast<std::size_t>(to)] = from;
+    open.push({c + (goal.p() - pose_of(to).p()).norm(), to});
+  };
+  cost[static_cast<std::size_t>(start_id)] = 0.0;
+  open.push({(goal.p() - start.p()).norm(), start_id});
+  std::vector<int> near;
+  while (!open.empty()) {
+    const int id = open.top().second;
+    open.pop();
+    if (closed[static_cast<std::size_t>(id)] != 0) continue;
+    closed[static_cast<std::size_t>(id)] = 1;
+    if (id == goal_id) break;
+    const Planar here = pose_of(id);
+    if (id == start_id) {
+      near_nodes(start.p(), near);
+      for (const int next : near) {
+        if (is_free(next) && leg_free(start, pose_of(next)))
+          relax(id, next, (pose_of(next).p() - start.p()).norm());
+      }
+      continue;
+    }
+    if (std::find(goal_nodes.begin(), goal_nodes.end(), id) != goal_nodes.end() &&
+        leg_free(here, goal)) {
+      relax(id, goal_id, (goal.p() - here.p()).norm());
+    }
+    const int i = id % n;
+    const int j = id / n;
+    for (int dj = -1; dj <= 1; ++dj) {
+      for (int di = -1; di <= 1; ++di) {
+        if ((di == 0 && dj == 0) || i + di < 0 || j + dj < 0 || i + di >= n || j + dj >= n)
+          continue;
+        const int next = (j + dj) * n + (i + di);
+        if (closed[static_cast<std::size_t>(next)] != 0 || !is_free(next)) continue;
+        const Planar there = pose_of(next);
+        if (leg_free(here, there)) relax(id, next, (there.p() - here.p()).norm());
+      }
+    }
+  }
+  if (parent[static_cast<std::size_t>(goal_id)] < 0) return {};
+  std::vector<Planar> path;
+  for (int id = goal_id; id >= 0; id = parent[static_cast<std::size_t>(id)]) {
+    path.push_back(pose_of(id));
+  }
+  std::reverse(path.begin(), path.end());
+  // Shortened: from each kept point, the farthest later one it sees.
+  std::vector<Planar> route = {path.front()};
+  std::size_t at = 0;
+  while (at + 1 < path.size()) {
+    std::size_t next = at + 1;
+    for (std::size_t k = path.size() - 1; k > at + 1; --k) {
+      if (leg_free(path[at], path[k])) {
+        next = k;
+        break;
+      }
+    }
+    route.push_back(path[next]);
+    at = next;
   }
   return route;
 }
@@ -1518,7 +1654,7 @@ class ChairPushTask final : public BoundTask<ChairPushConfig> {
     plan.estimate.table = seen(table);
     for (const Obstacle& o : obstacles) {
       const Planar e = seen({o.centre.x(), o.centre.y(), 0.0});
-      plan.estimate.obstacles.push_back({e.p()});
+      plan.estimate.obstacles.push_back({e.p(), o.size});
     }
     result.states.push_back({state_name(StateId::kLocalize), 0.0, 0.0});
     plan.target = chair_target(c, plan.estimate.table);
@@ -1748,8 +1884,7 @@ class ChairPushTask final : public BoundTask<ChairPushConfig> {
     query.yaw_steps = 36;
     query.footprint_radius_m = kRobotEnvelopeM + c.clearance_margin_m;
     for (const Obstacle& o : plan.estimate.obstacles) {
-      const Eigen::Vector2d half = Eigen::Vector2d::Constant(0.5 * kObstacleSizeM);
-      query.obstacles.push_back({o.centre - half, o.centre + half});
+      query.obstacles.push_back({o.centre - o.half(), o.centre + o.half()});
     }
     // Behind the chair's back, far enough that the platform stays clear of the table when the
     // chair is in place, clear of the chair, facing within `plan.max_turn_deg` of its push
@@ -1894,8 +2029,7 @@ class ChairPushTask final : public BoundTask<ChairPushConfig> {
     }
     for (const Obstacle& o : obstacles) {
       if (obstacle_distance(chair.p(), o) < kChairFootprintM ||
-          obstacle_distance(robot.p(), o) < kRobotEnvelopeM ||
-          table_distance(o.centre, table) < 0.5 * kObstacleSizeM) {
+          obstacle_distance(robot.p(), o) < kRobotEnvelopeM || overlaps_table(o, table)) {
         refuse("obstacle.layout " + choice_name(kLayouts, c.layout) + ": an obstacle at (" +
                mm(o.centre.x()) + ", " + mm(o.centre.y()) +
                ") m overlaps the chair, the robot or the table");
@@ -1947,7 +2081,7 @@ class ChairPushTask final : public BoundTask<ChairPushConfig> {
     for (std::size_t i = 0; i < obstacles.size(); ++i) {
       BodySpec b;
       b.name = "obstacle_" + std::to_string(i);
-      b.size_m = Eigen::Vector3d(kObstacleSizeM, kObstacleSizeM, kObstacleHeightM);
+      b.size_m = Eigen::Vector3d(obstacles[i].size.x(), obstacles[i].size.y(), kObstacleHeightM);
       b.mass_kg = 0.0;
       b.X_WB =
           Planar{obstacles[i].centre.x(), obstacles[i].centre.y(), 0.0}.iso(0.5 * kObstacleHeightM);
