@@ -1,6 +1,8 @@
-// The page of a `tandem bench` folder: per task, its controllers side by side (each metric's
-// mean and 95 % interval over seeds, from bench.json), its claims with their verdicts, and the
-// controllers' learning curves (per-cycle metrics averaged over seeds, from the runs' folders).
+// The page of a `tandem bench` folder: per table (a task, or a variant of one: `task[variant]`),
+// its controllers side by side (each metric's mean and 95 % interval over seeds, from
+// bench.json), its claims with their levels (holds, holds on the mean, fails) and the interval
+// each was judged on, and the controllers' learning curves (per-cycle metrics averaged over
+// seeds, from the runs' folders).
 import { el, section, keyValueTable } from './dom.js';
 import { formatNumber, formatValue } from './format.js';
 import { learningCurves } from './plots.js';
@@ -15,21 +17,46 @@ function statsCell(stats) {
   return { n, mean: n > 0 ? s.mean : NaN, extra: n >= 2 ? intervalSpan(ci[0], ci[1]) : null };
 }
 
+/** A table's name: `task`, or `task[variant]` (bench.json's `name`; older files have `task` only). */
+export function tableName(task) {
+  return task.name ?? task.task ?? '?';
+}
+
+/** A claim's level: bench.json's `level`, or from `holds` for a bench.json from before levels. */
+export function claimLevel(c) {
+  return c.level ?? (c.holds === true ? 'holds' : 'fails');
+}
+
+const kLevelBadge = { holds: 'ok', 'holds on the mean': 'diverged', fails: 'failed' };
+
+/** The interval a claim's level was judged on: '[low, high]' with what it is of, or why none. */
+function judgedCell(c) {
+  const iv = c.interval;
+  if (!iv) return el('td', { 'data-col': 'judged', text: '' });
+  const ci = Array.isArray(iv.ci95) ? iv.ci95 : [null, null];
+  const kind = { t: 'Student t', welch: 'Welch', point: 'zero variance' }[iv.kind];
+  if (!kind) return el('td', { 'data-col': 'judged', text: 'none (1 seed)' });
+  return el('td', { 'data-col': 'judged', 'data-kind': iv.kind },
+    el('span', { class: 'tr-why', text: `${kind}, ${iv.of} vs ${formatNumber(iv.against)}` }),
+    intervalSpan(ci[0], ci[1]));
+}
+
 function claimsTable(task) {
   const rows = (task.claims ?? []).map((c) => {
     const { mean, extra } = statsCell(c.lhs);
-    const held = c.holds === true;
-    return el('tr', { 'data-task': task.task },
+    const level = claimLevel(c);
+    return el('tr', { 'data-task': tableName(task) },
       el('td', { 'data-col': 'claim' }, el('code', { text: c.claim ?? '' })),
       el('td', { class: 'num', 'data-col': 'mean' }, formatNumber(mean), extra),
       el('td', { class: 'num', 'data-col': 'bound', text: formatNumber(c.bound) }),
+      judgedCell(c),
       el('td', { 'data-col': 'verdict' },
-        el('span', { class: `tr-badge ${held ? 'ok' : 'failed'}`, text: held ? 'held' : 'failed' }),
-        !held && c.reason ? el('span', { class: 'tr-status-detail', text: ` ${c.reason}` }) : null),
+        el('span', { class: `tr-badge ${kLevelBadge[level] ?? 'failed'}`, text: level }),
+        level !== 'holds' && c.reason ? el('span', { class: 'tr-status-detail', text: ` ${c.reason}` }) : null),
       el('td', { class: 'tr-why', text: c.why ?? '' }));
   });
   return el('table', { class: 'tr-table tr-claims' },
-    el('thead', {}, el('tr', {}, ['claim', 'mean [95 % interval]', 'bound', 'verdict', 'why']
+    el('thead', {}, el('tr', {}, ['claim', 'mean [95 % interval]', 'bound', '95 % interval judged', 'verdict', 'why']
       .map((h, i) => el('th', { class: i === 1 || i === 2 ? 'num' : undefined, text: h })))),
     el('tbody', {}, rows));
 }
@@ -54,7 +81,7 @@ function timingTable(task, controllers) {
 }
 
 function taskSection(task, runs, registry) {
-  const name = task.task ?? '?';
+  const name = tableName(task);
   const controllers = task.controllers ?? [];
   const summary = task.summary ?? {};
   const s = section(name, `task-${name}`);
@@ -64,6 +91,10 @@ function taskSection(task, runs, registry) {
   facts.push(`${ok} ok`);
   if ((task.overrides ?? []).length) facts.push(`overrides ${task.overrides.join(' ')}`);
   s.append(el('p', { class: 'tr-note', text: facts.join(' · ') }));
+  if (task.variant) {
+    s.append(el('p', { class: 'tr-note', text: `Variant ${task.variant} of ${task.task}`
+      + `${task.variant_why ? `: ${task.variant_why}` : ''}; its controllers are those its claims name.` }));
+  }
 
   const names = keyNames(controllers.map((c) => summary[c]));
   const direction = (metric) => {
@@ -110,13 +141,16 @@ export function renderBench(app, data, api, registry) {
   const claims = bench.claims ?? {};
   const checked = claims.checked ?? 0;
   const failed = claims.failed ?? 0;
+  const meanOnly = claims.holds_on_mean ?? 0;
   const runCount = tasks.reduce((n, t) => n + (t.runs ?? []).length, 0);
+  const held = meanOnly ? `${checked - failed - meanOnly} of ${checked}, ${meanOnly} more on the mean only`
+    : `${checked - failed} of ${checked}`;
   app.append(header(data.title ?? 'bench',
-    [['tasks', tasks.length], ['runs', runCount], ['claims held', `${checked - failed} of ${checked}`],
+    [['tables', tasks.length], ['runs', runCount], ['claims held', held],
       ['quick', bench.quick], ['processes', bench.jobs],
       ['wall time', bench.wall_time_s === undefined ? undefined : `${formatNumber(Number(bench.wall_time_s.toPrecision(3)))} s`]],
     failed > 0 ? `failed: ${failed} claim${failed === 1 ? '' : 's'} failed` : 'ok'));
-  app.append(nav([...tasks.map((t) => [`task-${t.task}`, t.task]), ['build', 'Bench info']]));
+  app.append(nav([...tasks.map((t) => [`task-${tableName(t)}`, tableName(t)]), ['build', 'Bench info']]));
   for (const task of tasks) app.append(taskSection(task, runs, registry));
 
   const info = section('Bench info', 'build');
@@ -124,6 +158,11 @@ export function renderBench(app, data, api, registry) {
   if (failures.length) {
     info.append(el('h3', { text: 'Failed claims' }),
       el('ul', {}, failures.map((f) => el('li', {}, el('code', { text: f })))));
+  }
+  const meanOnlyList = claims.mean_only ?? [];
+  if (meanOnlyList.length) {
+    info.append(el('h3', { text: `Claims that hold only on the mean${claims.strict ? ' (failed under --strict)' : ''}` }),
+      el('ul', {}, meanOnlyList.map((f) => el('li', {}, el('code', { text: f })))));
   }
   info.append(el('h3', { text: 'Build' }), keyValueTable(Object.entries(bench.build ?? {}), { format: formatValue }));
   app.append(info);

@@ -56,6 +56,8 @@ function readClaimsTable(root) {
       mean: parseNumber(mean?.firstChild ? mean.firstChild.textContent : ''),
       interval: ci ? parseInterval(ci.textContent) : null,
       bound: parseNumber(cell('bound')?.textContent ?? ''),
+      judged: cell('judged')?.querySelector('.tr-ci') ? parseInterval(cell('judged').querySelector('.tr-ci').textContent) : null,
+      judgedKind: cell('judged')?.getAttribute('data-kind') ?? 'none',
       verdict: cell('verdict')?.querySelector('.tr-badge')?.textContent ?? '' };
   });
 }

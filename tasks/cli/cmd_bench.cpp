@@ -1,7 +1,8 @@
 // `tandem bench`: every task (or the named ones) with every controller on its default scenario
-// over K seeds, in N worker processes, each run a `tandem run` of this binary in its own folder;
-// the claims of tasks/claims/<task>.toml checked on the seeds' means; DIR/bench.json and
-// DIR/bench.md.
+// over K seeds, and each variant of its claims file with the controllers its claims name, in N
+// worker processes, each run a `tandem run` of this binary in its own folder; the claims of
+// tasks/claims/<task>.toml checked on the seeds' means and their 95 % intervals; DIR/bench.json
+// and DIR/bench.md.
 #include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -49,14 +50,21 @@ struct BenchOptions {
   std::string out = "out/bench";
   std::string baseline;
   bool record = false;
+  bool strict = false;
   bool quiet = false;
 };
 
-// One task of the bench: what runs and what is claimed.
+// One table of the bench, a task's default scenario or one of its variants: what runs and what
+// is claimed.
 struct TaskPlan {
   const TaskDescription* task = nullptr;
-  ClaimsFile claims;
-  std::vector<std::string> set_args;  // `--set name=value` for every worker of the task
+  std::string name;     // the table's: "chair-push" or, for a variant, "chair-push[fig2.7]"
+  std::string variant;  // empty for the default scenario
+  std::string variant_why;
+  std::vector<std::string> controllers;  // every one of the task's, or those the variant names
+  std::string claims_source;             // the claims file; empty when it has none for the plan
+  std::vector<Claim> claims;
+  std::vector<std::string> set_args;  // `--set name=value` for every worker of the plan
   int seeds = 3;
   bool record = false;  // `--record`: each run's recording.json beside its trace.csv
 };
@@ -71,8 +79,10 @@ struct RunJob {
   Json metrics_json;
 };
 
+// The value of `o` as a `--set name=value` of `tandem run` takes it: a string as it is (not
+// quoted, as param_value_text prints it), a number as it round-trips.
 std::string text_of(const ParamOverride& o) {
-  if (o.from_text) return std::get<std::string>(o.value);
+  if (const auto* text = std::get_if<std::string>(&o.value)) return *text;
   return param_value_text(o.value);
 }
 
@@ -200,7 +210,7 @@ TaskResults collect(const TaskPlan& plan, std::size_t index, const std::vector<R
       }
     }
   }
-  for (const auto& controller : plan.task->controllers) {
+  for (const auto& controller : plan.controllers) {
     for (const auto& metric : r.metric_names) {
       std::vector<double> values;
       for (const auto& job : runs) {
@@ -235,12 +245,13 @@ const std::vector<double>* find_samples(const MetricSamples& samples, const std:
   return nullptr;
 }
 
-// The baseline's summary entry of task/controller/metric, or nullptr.
-const Json* baseline_entry(const Json& baseline, const std::string& task,
+// The baseline's summary entry of table/controller/metric (a table: a task or `task[variant]`),
+// or nullptr.
+const Json* baseline_entry(const Json& baseline, const std::string& table,
                            const std::string& controller, const std::string& metric) {
   if (!baseline.is_object() || !baseline.contains("tasks")) return nullptr;
   for (const auto& t : baseline["tasks"]) {
-    if (t.value("task", "") != task) continue;
+    if (!t.is_object() || t.value("name", t.value("task", "")) != table) continue;
     const Json& summary = t["summary"];
     if (summary.contains(controller) && summary[controller].contains(metric)) {
       return &summary[controller][metric];
@@ -271,6 +282,45 @@ std::string stats_cell(const SampleStats& s) {
   return num(s.mean) + " [" + num(s.ci.low) + ", " + num(s.ci.high) + "]";
 }
 
+// The bench.md cell of the interval a claim's level was judged on.
+std::string interval_cell(const ClaimVerdict& v) {
+  const std::string range = "[" + num(v.interval.low) + ", " + num(v.interval.high) + "]";
+  switch (v.interval_kind) {
+    case ClaimIntervalKind::kStudent:
+      return "t: " + range;
+    case ClaimIntervalKind::kWelch:
+      return "Welch, of lhs - bound: " + range;
+    case ClaimIntervalKind::kPoint:
+      return "zero variance: " + range;
+    case ClaimIntervalKind::kNone:
+      break;
+  }
+  return "none (1 seed)";
+}
+
+std::string verdict_cell(ClaimLevel level) {
+  const std::string name(claim_level_name(level));
+  return level == ClaimLevel::kFails ? "**" + name + "**" : name;
+}
+
+// bench.json's account of the interval a claim's level was judged on: what it is of, its bounds
+// and what they were compared with.
+Json claim_interval_json(const ClaimVerdict& v, const Claim& claim) {
+  std::string of = claim.lhs.text();
+  if (claim.rhs_metric) {
+    of += " - ";
+    if (claim.factor != 1.0) of += num(claim.factor) + " * ";
+    of += claim.rhs_metric->text();
+  }
+  Json j{{"kind", std::string(claim_interval_kind_name(v.interval_kind))},
+         {"of", of},
+         {"estimate", num_json(v.estimate)},
+         {"ci95", Json::array({num_json(v.interval.low), num_json(v.interval.high)})},
+         {"against", num_json(v.interval_bound)},
+         {"dof", num_json(v.dof)}};
+  return j;
+}
+
 std::string md_row(const std::vector<std::string>& cells) {
   std::string row = "|";
   for (const auto& c : cells) row += " " + c + " |";
@@ -299,6 +349,9 @@ void add_bench_commands(CLI::App& app, int& exit_code) {
   bench->add_flag("--record", o->record,
                   "Record each run's Bullet scene into its folder's recording.json (results are "
                   "the same without it)");
+  bench->add_flag("--strict", o->strict,
+                  "Exit 1 also when a claim holds only on the mean (its 95 % interval reaches "
+                  "over the bound, or a single seed)");
   bench->add_flag("--quiet", o->quiet, "No progress line and no tables on stdout");
   bench->callback([o, bench, &exit_code]() {
     const bool seeds_given = bench->count("--seeds") > 0;
@@ -345,32 +398,56 @@ void add_bench_commands(CLI::App& app, int& exit_code) {
     const fs::path claims_dir = data_dir() / "tasks" / "claims";
     std::vector<TaskPlan> plans;
     for (const Task* task : tasks) {
+      const TaskDescription& description = task->describe();
+      const ClaimsFile file = load_claims(claims_dir / (description.name + ".toml"), description);
       TaskPlan plan;
-      plan.task = &task->describe();
-      plan.claims = load_claims(claims_dir / (plan.task->name + ".toml"), *plan.task);
-      std::vector<ParamOverride> overrides;
-      if (o->quick) overrides = plan.claims.quick_overrides;
-      overrides.insert(overrides.end(), set_overrides.begin(), set_overrides.end());
-      resolve_params(*plan.task, overrides);  // an unknown or bad --set names it: exit 2
-      for (const auto& ov : overrides) plan.set_args.push_back(ov.name + "=" + text_of(ov));
+      plan.task = &description;
+      plan.name = description.name;
+      plan.controllers = description.controllers;
+      plan.claims_source = file.claims.empty() ? "" : file.source;
+      plan.claims = file.claims;
       plan.seeds = seed_count;
       plan.record = o->record;
-      if (o->quick && !seeds_given && plan.claims.quick_seeds > 0) {
-        plan.seeds = plan.claims.quick_seeds;
+      if (o->quick && !seeds_given && file.quick_seeds > 0) plan.seeds = file.quick_seeds;
+      std::vector<ParamOverride> base;
+      if (o->quick) base = file.quick_overrides;
+      // Default scenario: [quick].set, --set; a variant: [quick].set, its set, --set.
+      const auto set_args_of = [&](const std::vector<ParamOverride>& own) {
+        std::vector<ParamOverride> overrides = base;
+        overrides.insert(overrides.end(), own.begin(), own.end());
+        overrides.insert(overrides.end(), set_overrides.begin(), set_overrides.end());
+        resolve_params(description, overrides);  // an unknown or bad --set names it: exit 2
+        std::vector<std::string> args;
+        for (const auto& ov : overrides) args.push_back(ov.name + "=" + text_of(ov));
+        return args;
+      };
+      plan.set_args = set_args_of({});
+      std::vector<TaskPlan> variant_plans;
+      for (const ClaimVariant& variant : file.variants) {
+        TaskPlan v = plan;
+        v.name = description.name + "[" + variant.name + "]";
+        v.variant = variant.name;
+        v.variant_why = variant.why;
+        v.controllers = variant.controllers(description);
+        v.claims_source = file.source;
+        v.claims = variant.claims;
+        v.set_args = set_args_of(variant.overrides);
+        variant_plans.push_back(std::move(v));
       }
       plans.push_back(std::move(plan));
+      for (auto& v : variant_plans) plans.push_back(std::move(v));
     }
 
     const fs::path out(o->out);
     std::vector<RunJob> runs;
     for (std::size_t t = 0; t < plans.size(); ++t) {
-      for (const auto& controller : plans[t].task->controllers) {
+      for (const auto& controller : plans[t].controllers) {
         for (int s = 1; s <= plans[t].seeds; ++s) {
           RunJob job;
           job.task_index = t;
           job.controller = controller;
           job.seed = static_cast<std::uint64_t>(s);
-          job.dir = out / "runs" / plans[t].task->name / controller / ("seed-" + std::to_string(s));
+          job.dir = out / "runs" / plans[t].name / controller / ("seed-" + std::to_string(s));
           runs.push_back(std::move(job));
         }
       }
@@ -380,8 +457,8 @@ void add_bench_commands(CLI::App& app, int& exit_code) {
     const double wall_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     for (auto& job : runs) {
-      const std::string where = plans[job.task_index].task->name + " " + job.controller + " seed " +
-                                std::to_string(job.seed);
+      const std::string where =
+          plans[job.task_index].name + " " + job.controller + " seed " + std::to_string(job.seed);
       if (job.exit_code != 0 && job.exit_code != 3) {
         const std::string log = slurp(job.dir / "run.log");
         const std::string message =
@@ -406,8 +483,12 @@ void add_bench_commands(CLI::App& app, int& exit_code) {
     std::string md = "# tandem bench\n\n";
     md += std::string(o->quick ? "Quick bench" : "Bench") + ": " + std::to_string(runs.size()) +
           " runs in " + std::to_string(jobs) + " processes, " + num(wall_s) +
-          " s wall; cells are the mean over seeds and its 95 % interval (Student t).\n";
+          " s wall; cells are the mean over seeds and its 95 % interval (Student t). A claim "
+          "holds when its mean and its whole 95 % interval (Student t of lhs for a number, "
+          "Welch's of lhs - bound for a metric) are on its side of the bound, holds on the mean "
+          "when only the mean is (not significant with these seeds), and fails otherwise.\n";
     std::vector<std::string> failed;
+    std::vector<std::string> mean_only;
     int claims_checked = 0;
     for (std::size_t t = 0; t < plans.size(); ++t) {
       const TaskPlan& plan = plans[t];
@@ -415,10 +496,13 @@ void add_bench_commands(CLI::App& app, int& exit_code) {
       const TaskResults results = collect(plan, t, runs);
       Json tj = Json::object();
       tj["task"] = task.name;
-      tj["controllers"] = task.controllers;
+      tj["name"] = plan.name;
+      tj["variant"] = plan.variant.empty() ? Json(nullptr) : Json(plan.variant);
+      if (!plan.variant.empty()) tj["variant_why"] = plan.variant_why;
+      tj["controllers"] = plan.controllers;
       tj["seeds"] = plan.seeds;
       tj["overrides"] = plan.set_args;
-      tj["claims_file"] = plan.claims.claims.empty() ? "" : plan.claims.source;
+      tj["claims_file"] = plan.claims_source;
       for (const auto& job : runs) {
         if (job.task_index == t) {
           tj["params"] = job.metrics_json["params"];
@@ -445,7 +529,7 @@ void add_bench_commands(CLI::App& app, int& exit_code) {
       }
       tj["summary"] = summary;
       Json timing = Json::object();
-      for (const auto& controller : task.controllers) {
+      for (const auto& controller : plan.controllers) {
         timing[controller] =
             Json{{"real_time_factor", stats_json(sample_stats(results.rtf.at(controller)))}};
         for (const auto& [key, label] : kTimingShares) {
@@ -456,15 +540,19 @@ void add_bench_commands(CLI::App& app, int& exit_code) {
       tj["timing"] = std::move(timing);
 
       // The table: one row per metric, controllers side by side.
-      md += "\n## " + task.name + " (" + std::to_string(plan.seeds) + " seed" +
+      md += "\n## " + plan.name + " (" + std::to_string(plan.seeds) + " seed" +
             (plan.seeds == 1 ? "" : "s") + ")\n\n";
+      if (!plan.variant.empty()) {
+        md += "Variant `" + plan.variant + "` of " + task.name +
+              (plan.variant_why.empty() ? "" : ": " + plan.variant_why) + ".\n\n";
+      }
       if (!plan.set_args.empty()) {
         md += "Overrides:";
         for (const auto& s : plan.set_args) md += " `" + s + "`";
         md += "\n\n";
       }
       std::vector<std::string> header{"metric", "better"};
-      for (const auto& c : task.controllers) {
+      for (const auto& c : plan.controllers) {
         header.push_back(c);
         if (!baseline.is_null()) header.push_back("change");
       }
@@ -472,7 +560,7 @@ void add_bench_commands(CLI::App& app, int& exit_code) {
       std::vector<std::string> rule(header.size(), "---");
       md += md_row(rule);
       std::vector<std::string> status_row{"runs ok", ""};
-      for (const auto& c : task.controllers) {
+      for (const auto& c : plan.controllers) {
         const auto& [ok, total] = results.ok.at(c);
         status_row.push_back(std::to_string(ok) + "/" + std::to_string(total));
         if (!baseline.is_null()) status_row.push_back("");
@@ -480,7 +568,7 @@ void add_bench_commands(CLI::App& app, int& exit_code) {
       md += md_row(status_row);
       for (const auto& metric : results.metric_names) {
         std::vector<std::string> row{metric, std::string(direction_name(metric_direction(metric)))};
-        for (const auto& c : task.controllers) {
+        for (const auto& c : plan.controllers) {
           const auto* values = find_samples(results.samples, c, metric);
           const SampleStats s = sample_stats(values == nullptr ? std::vector<double>{} : *values);
           row.push_back(stats_cell(s));
@@ -488,7 +576,7 @@ void add_bench_commands(CLI::App& app, int& exit_code) {
             row.push_back(
                 s.count == 0
                     ? "-"
-                    : change_cell(baseline_entry(baseline, task.name, c, metric), s).first);
+                    : change_cell(baseline_entry(baseline, plan.name, c, metric), s).first);
           }
         }
         md += md_row(row);
@@ -497,7 +585,7 @@ void add_bench_commands(CLI::App& app, int& exit_code) {
           [&](const std::string& label,
               const std::map<std::string, std::vector<double>>& per_controller) {
             std::vector<std::string> row{label, ""};
-            for (const auto& c : task.controllers) {
+            for (const auto& c : plan.controllers) {
               row.push_back(stats_cell(sample_stats(per_controller.at(c))));
               if (!baseline.is_null()) row.push_back("");
             }
@@ -510,35 +598,49 @@ void add_bench_commands(CLI::App& app, int& exit_code) {
       // (tasks/claims/<task>.toml:line:col), not where that folder is on this machine.
       const std::string data_prefix = data_dir().string() + "/";
       Json claims = Json::array();
-      if (!plan.claims.claims.empty()) {
-        md += "\n| claim | mean [95 % interval] | bound | verdict |\n|---|---|---|---|\n";
+      if (!plan.claims.empty()) {
+        md +=
+            "\n| claim | mean [95 % interval] | bound | 95 % interval judged | verdict |\n"
+            "|---|---|---|---|---|\n";
       }
-      for (const auto& claim : plan.claims.claims) {
+      for (const auto& claim : plan.claims) {
         const ClaimVerdict v = check_claim(claim, results.samples);
         ++claims_checked;
         const std::string origin = claim.origin.rfind(data_prefix, 0) == 0
                                        ? claim.origin.substr(data_prefix.size())
                                        : claim.origin;
-        Json cj{{"claim", claim.text()},     {"why", claim.why},   {"origin", origin},
-                {"holds", v.holds},          {"reason", v.reason}, {"lhs", stats_json(v.lhs)},
+        Json cj{{"claim", claim.text()},
+                {"why", claim.why},
+                {"origin", origin},
+                {"holds", v.holds},
+                {"level", std::string(claim_level_name(v.level))},
+                {"reason", v.reason},
+                {"lhs", stats_json(v.lhs)},
                 {"bound", num_json(v.bound)}};
         if (v.rhs) cj["rhs"] = stats_json(*v.rhs);
+        cj["interval"] = claim_interval_json(v, claim);
         claims.push_back(std::move(cj));
-        md += md_row({"`" + claim.text() + "`", stats_cell(v.lhs), num(v.bound),
-                      v.holds ? "holds" : "**fails**"});
-        if (!v.holds) {
-          failed.push_back(task.name + ": " + claim.text() + " (" + v.reason + "; " + claim.origin +
-                           ")");
-        }
+        md += md_row({"`" + claim.text() + "`", stats_cell(v.lhs), num(v.bound), interval_cell(v),
+                      verdict_cell(v.level)});
+        const std::string named =
+            plan.name + ": " + claim.text() + " (" + v.reason + "; " + claim.origin + ")";
+        if (v.level == ClaimLevel::kFails) failed.push_back(named);
+        if (v.level == ClaimLevel::kHoldsOnMean) mean_only.push_back(named);
       }
       tj["claims"] = std::move(claims);
       task_list.push_back(std::move(tj));
     }
     root["tasks"] = std::move(task_list);
+    const int held = claims_checked - static_cast<int>(failed.size() + mean_only.size());
     root["claims"] = Json{{"checked", claims_checked},
                           {"failed", static_cast<int>(failed.size())},
-                          {"failures", failed}};
-    md += "\n" + std::to_string(claims_checked) + " claims checked, " +
+                          {"holds", held},
+                          {"holds_on_mean", static_cast<int>(mean_only.size())},
+                          {"strict", o->strict},
+                          {"failures", failed},
+                          {"mean_only", mean_only}};
+    md += "\n" + std::to_string(claims_checked) + " claims checked: " + std::to_string(held) +
+          " hold, " + std::to_string(mean_only.size()) + " hold on the mean only, " +
           std::to_string(failed.size()) + " failed.\n";
     fs::create_directories(out);
     write_file_atomically(out / "bench.json", root.dump(2) + "\n");
@@ -546,9 +648,14 @@ void add_bench_commands(CLI::App& app, int& exit_code) {
     if (!o->quiet) std::printf("%s", md.c_str());
     std::printf("report: %s and %s (%.0f s wall)\n", (out / "bench.md").string().c_str(),
                 (out / "bench.json").string().c_str(), wall_s);
-    for (const auto& f : failed)
+    for (const auto& m : mean_only) {
+      std::fprintf(stderr, "tandem bench: claim holds only on the mean%s: %s\n",
+                   o->strict ? " (fails under --strict)" : "", m.c_str());
+    }
+    for (const auto& f : failed) {
       std::fprintf(stderr, "tandem bench: claim failed: %s\n", f.c_str());
-    exit_code = failed.empty() ? 0 : 1;
+    }
+    exit_code = failed.empty() && (!o->strict || mean_only.empty()) ? 0 : 1;
   });
 }
 

@@ -164,8 +164,16 @@ std::string label_of(const Json& metrics) {
   return label;
 }
 
+// A bench table's name: its task's, or `task[variant]` for a variant (the folder of its runs);
+// a bench.json from before variants has only `task`.
+std::string table_name(const Json& task) {
+  if (task.contains("name") && task["name"].is_string()) return task["name"].get<std::string>();
+  return task["task"].get<std::string>();
+}
+
 // A `tandem bench` folder: bench.json and, per run, what the page needs of its folder
-// (runs/<task>/<controller>/seed-<N>/): the per-cycle metrics and whether it has a recording.
+// (runs/<name>/<controller>/seed-<N>/, name as table_name): the per-cycle metrics and whether it
+// has a recording.
 Json bench_data(const fs::path& dir) {
   const fs::path bench_path = dir / "bench.json";
   Json bench = read_json(bench_path);
@@ -181,7 +189,7 @@ Json bench_data(const fs::path& dir) {
       throw InputError("report: " + bench_path.string() +
                        ": every entry of 'tasks' needs a 'task' name and a 'runs' array");
     }
-    const std::string name = task["task"].get<std::string>();
+    const std::string name = table_name(task);
     for (const Json& entry : *runs_of_task) {
       if (!entry.is_object() || !entry.contains("controller") || !entry["controller"].is_string() ||
           !entry.contains("seed") || !entry["seed"].is_number_integer()) {
@@ -242,7 +250,7 @@ std::string report_html(const fs::path& dir) {
     Json bench = bench_data(dir);
     std::string names;
     for (const Json& task : bench["bench"]["tasks"]) {
-      names += (names.empty() ? "" : ", ") + task["task"].get<std::string>();
+      names += (names.empty() ? "" : ", ") + table_name(task);
     }
     title =
         std::string(bench["bench"].value("quick", false) ? "quick bench" : "bench") + ": " + names;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "tandem/core/input_error.hpp"
@@ -141,7 +142,142 @@ Claim parse_claim(const toml::table& entry, const std::string& where, const Task
   return claim;
 }
 
+std::vector<Claim> parse_claim_array(const toml::node& node, const std::string& key,
+                                     const std::string& source, const TaskDescription& task) {
+  const auto* array = node.as_array();
+  if (array == nullptr) {
+    throw InputError(location(source, node) + ": '" + key + "' expects an array of tables");
+  }
+  std::vector<Claim> claims;
+  for (const auto& element : *array) {
+    const auto* entry = element.as_table();
+    if (entry == nullptr) {
+      throw InputError(location(source, element) + ": a claim expects a table");
+    }
+    claims.push_back(parse_claim(*entry, location(source, element), task));
+  }
+  return claims;
+}
+
+bool valid_variant_name(std::string_view name) {
+  if (name.empty() || name.size() > 64) return false;
+  for (std::size_t i = 0; i < name.size(); ++i) {
+    const char c = name[i];
+    const bool alnum = (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9');
+    if (!alnum && (i == 0 || (c != '.' && c != '_' && c != '-'))) return false;
+  }
+  return true;
+}
+
+ClaimVariant parse_variant(const toml::table& table, const std::string& source,
+                           const TaskDescription& task) {
+  ClaimVariant variant;
+  variant.origin = location(source, table);
+  for (auto&& [key, node] : table) {
+    const std::string_view k = key.str();
+    if (k != "name" && k != "why" && k != "set" && k != "claims") {
+      throw InputError(location(source, node) + ": unknown key 'variant." + std::string(k) +
+                       "' (known: name, why, set, claims)");
+    }
+  }
+  const toml::node* name = table.get("name");
+  if (name == nullptr) {
+    throw InputError(variant.origin + ": a variant needs a 'name' (for example \"fig2.7\")");
+  }
+  const auto name_text = name->value<std::string>();
+  if (!name_text || !valid_variant_name(*name_text)) {
+    throw InputError(location(source, *name) +
+                     ": 'variant.name' expects lower-case letters, digits and '.', '_', '-' "
+                     "(a letter or digit first, at most 64), got " +
+                     (name_text ? "'" + *name_text + "'" : std::string("no string")));
+  }
+  variant.name = *name_text;
+  if (const toml::node* why = table.get("why")) {
+    const auto text = why->value<std::string>();
+    if (!text) throw InputError(location(source, *why) + ": 'variant.why' expects a string");
+    variant.why = *text;
+  }
+  const toml::node* set = table.get("set");
+  if (set == nullptr) {
+    throw InputError(variant.origin + ": variant '" + variant.name +
+                     "' has no 'set': without overrides it is the default scenario (put its "
+                     "claims in 'claims')");
+  }
+  const auto* set_table = set->as_table();
+  if (set_table == nullptr) {
+    throw InputError(location(source, *set) + ": 'variant.set' expects a table of parameters");
+  }
+  flatten_overrides(*set_table, "", source, variant.overrides);
+  if (variant.overrides.empty()) {
+    throw InputError(location(source, *set) + ": variant '" + variant.name +
+                     "' sets no parameter: without overrides it is the default scenario");
+  }
+  resolve_params(task, variant.overrides);  // names and values checked here, once
+  const toml::node* claims = table.get("claims");
+  if (claims == nullptr) {
+    throw InputError(variant.origin + ": variant '" + variant.name + "' has no 'claims'");
+  }
+  variant.claims = parse_claim_array(*claims, "variant.claims", source, task);
+  if (variant.claims.empty()) {
+    throw InputError(location(source, *claims) + ": variant '" + variant.name +
+                     "' has no claims (it would run for nothing)");
+  }
+  return variant;
+}
+
+bool interval_holds(const Interval& interval, ClaimOp op, double bound) {
+  switch (op) {
+    case ClaimOp::kLess:
+    case ClaimOp::kLessEqual:
+      return compare(interval.high, op, bound);
+    case ClaimOp::kGreater:
+    case ClaimOp::kGreaterEqual:
+      return compare(interval.low, op, bound);
+  }
+  return false;
+}
+
 }  // namespace
+
+std::string_view claim_level_name(ClaimLevel level) {
+  switch (level) {
+    case ClaimLevel::kHolds:
+      return "holds";
+    case ClaimLevel::kHoldsOnMean:
+      return "holds on the mean";
+    case ClaimLevel::kFails:
+      return "fails";
+  }
+  return "?";
+}
+
+std::string_view claim_interval_kind_name(ClaimIntervalKind kind) {
+  switch (kind) {
+    case ClaimIntervalKind::kStudent:
+      return "t";
+    case ClaimIntervalKind::kWelch:
+      return "welch";
+    case ClaimIntervalKind::kPoint:
+      return "point";
+    case ClaimIntervalKind::kNone:
+      return "none";
+  }
+  return "?";
+}
+
+std::vector<std::string> ClaimVariant::controllers(const TaskDescription& task) const {
+  std::vector<std::string> named;
+  for (const auto& controller : task.controllers) {
+    for (const auto& claim : claims) {
+      if (claim.lhs.controller == controller ||
+          (claim.rhs_metric && claim.rhs_metric->controller == controller)) {
+        named.push_back(controller);
+        break;
+      }
+    }
+  }
+  return named;
+}
 
 std::string Claim::text() const {
   std::string t = lhs.text() + " " + std::string(op_text(op)) + " ";
@@ -169,23 +305,13 @@ ClaimsFile parse_claims(std::string_view text, const std::string& source,
   }
   for (auto&& [key, node] : root) {
     const std::string_view k = key.str();
-    if (k != "claims" && k != "quick") {
+    if (k != "claims" && k != "quick" && k != "variant") {
       throw InputError(location(source, node) + ": unknown key '" + std::string(k) +
-                       "' (known: claims, quick)");
+                       "' (known: claims, quick, variant)");
     }
   }
   if (const toml::node* claims = root.get("claims")) {
-    const auto* array = claims->as_array();
-    if (array == nullptr) {
-      throw InputError(location(source, *claims) + ": 'claims' expects an array of tables");
-    }
-    for (const auto& element : *array) {
-      const auto* entry = element.as_table();
-      if (entry == nullptr) {
-        throw InputError(location(source, element) + ": a claim expects a table");
-      }
-      file.claims.push_back(parse_claim(*entry, location(source, element), task));
-    }
+    file.claims = parse_claim_array(*claims, "claims", source, task);
   }
   if (const toml::node* quick = root.get("quick")) {
     const auto* table = quick->as_table();
@@ -212,6 +338,28 @@ ClaimsFile parse_claims(std::string_view text, const std::string& source,
     }
     resolve_params(task, file.quick_overrides);  // names and values checked here, once
   }
+  if (const toml::node* variants = root.get("variant")) {
+    const auto* array = variants->as_array();
+    if (array == nullptr) {
+      throw InputError(location(source, *variants) +
+                       ": 'variant' expects tables ([[variant]] with name, set and claims)");
+    }
+    for (const auto& element : *array) {
+      const auto* table = element.as_table();
+      if (table == nullptr) {
+        throw InputError(location(source, element) +
+                         ": a variant expects a table ([[variant]] with name, set and claims)");
+      }
+      ClaimVariant variant = parse_variant(*table, source, task);
+      for (const auto& other : file.variants) {
+        if (other.name == variant.name) {
+          throw InputError(variant.origin + ": variant '" + variant.name +
+                           "' is declared twice (first at " + other.origin + ")");
+        }
+      }
+      file.variants.push_back(std::move(variant));
+    }
+  }
   return file;
 }
 
@@ -236,7 +384,10 @@ ClaimVerdict check_claim(const Claim& claim, const MetricSamples& samples) {
     }
     return nullptr;
   };
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   ClaimVerdict verdict;
+  verdict.interval = {kNaN, kNaN};
+  verdict.estimate = verdict.dof = kNaN;
   const auto* lhs = find(claim.lhs);
   if (lhs == nullptr || lhs->empty()) {
     verdict.reason = claim.lhs.text() + " not reported";
@@ -244,8 +395,9 @@ ClaimVerdict check_claim(const Claim& claim, const MetricSamples& samples) {
   }
   verdict.lhs = sample_stats(*lhs);
   double rhs_mean = claim.rhs_value;
+  const std::vector<double>* rhs = nullptr;
   if (claim.rhs_metric) {
-    const auto* rhs = find(*claim.rhs_metric);
+    rhs = find(*claim.rhs_metric);
     if (rhs == nullptr || rhs->empty()) {
       verdict.reason = claim.rhs_metric->text() + " not reported";
       return verdict;
@@ -254,11 +406,54 @@ ClaimVerdict check_claim(const Claim& claim, const MetricSamples& samples) {
     rhs_mean = verdict.rhs->mean;
   }
   verdict.bound = claim.factor * rhs_mean;
+
+  // The interval: of lhs's mean against the value, or of lhs - factor * rhs against 0.
+  if (rhs == nullptr) {
+    verdict.estimate = verdict.lhs.mean;
+    verdict.interval_bound = verdict.bound;
+    if (verdict.lhs.count >= 2) {
+      verdict.interval = verdict.lhs.ci;
+      verdict.dof = verdict.lhs.count - 1.0;
+      verdict.interval_kind =
+          verdict.lhs.stddev == 0.0 ? ClaimIntervalKind::kPoint : ClaimIntervalKind::kStudent;
+    }
+  } else {
+    std::vector<double> scaled(*rhs);
+    for (double& v : scaled) v *= claim.factor;
+    const WelchDifference d = welch_difference(scaled, *lhs);
+    // Centred on the means' difference as the mean rule computes it (d.difference may differ
+    // from it in the last bits), so that the point of zero variance agrees with the mean rule.
+    verdict.estimate = verdict.lhs.mean - verdict.bound;
+    verdict.interval_bound = 0.0;
+    if (verdict.lhs.count >= 2 && verdict.rhs->count >= 2) {
+      const double half = 0.5 * (d.ci.high - d.ci.low);
+      verdict.interval = {verdict.estimate - half, verdict.estimate + half};
+      verdict.dof = d.dof;
+      verdict.interval_kind =
+          d.standard_error == 0.0 ? ClaimIntervalKind::kPoint : ClaimIntervalKind::kWelch;
+    }
+  }
+
   verdict.holds = compare(verdict.lhs.mean, claim.op, verdict.bound);
   if (!verdict.holds) {
+    verdict.level = ClaimLevel::kFails;
     verdict.reason =
         "mean " + number_text(verdict.lhs.mean) + ", bound " + number_text(verdict.bound);
+    return verdict;
   }
+  if (verdict.interval_kind == ClaimIntervalKind::kNone) {
+    verdict.level = ClaimLevel::kHoldsOnMean;
+    verdict.reason = "1 seed: no interval";
+    return verdict;
+  }
+  if (interval_holds(verdict.interval, claim.op, verdict.interval_bound)) {
+    verdict.level = ClaimLevel::kHolds;
+    return verdict;
+  }
+  verdict.level = ClaimLevel::kHoldsOnMean;
+  verdict.reason = std::string(rhs == nullptr ? "" : "lhs - bound: ") + "95 % interval [" +
+                   number_text(verdict.interval.low) + ", " + number_text(verdict.interval.high) +
+                   "] reaches over " + number_text(verdict.interval_bound);
   return verdict;
 }
 

@@ -37,8 +37,13 @@ SampleStats sample_stats(const std::vector<double>& values, double confidence) {
     return s;
   }
   double sum = 0.0;
-  for (const double v : values) sum += v;
-  s.mean = sum / s.count;
+  bool all_equal = true;
+  for (const double v : values) {
+    sum += v;
+    all_equal = all_equal && v == values.front();
+  }
+  // Equal values: their mean and zero spread exactly (a sum over n can round off the value).
+  s.mean = all_equal ? values.front() : sum / s.count;
   double squares = 0.0;
   for (const double v : values) squares += (v - s.mean) * (v - s.mean);
   if (s.count < 2) {

@@ -63,16 +63,19 @@ function sameInterval(a, b) {
   return Array.isArray(a) && Array.isArray(b) && sameNumber(a[0], b[0]) && sameNumber(a[1], b[1]);
 }
 
-// A bench page: the tables' intervals and claims equal bench.json; each task's learning curves
-// have one point per cycle and one series per controller whose runs (read from the bench
-// folder's runs/<task>/<controller>/seed-<N>/metrics.json) have cycles.
+// A bench page: the tables' intervals and claims (with their levels and the intervals they were
+// judged on) equal bench.json; each table's learning curves have one point per cycle and one
+// series per controller whose runs (read from the bench folder's
+// runs/<name>/<controller>/seed-<N>/metrics.json, name `task` or `task[variant]`) have cycles.
+const tableName = (t) => t.name ?? t.task;
+
 async function checkBench(page, bench, benchDir) {
   const intervals = await page.evaluate(() => window.tandemReport.metricsIntervals());
   const wantIntervals = {};
   for (const task of bench.tasks) {
     for (const [controller, metrics] of Object.entries(task.summary ?? {})) {
       for (const [name, stats] of Object.entries(metrics)) {
-        if (stats.count >= 2) wantIntervals[`${task.task}/${controller}/${name}`] = stats.ci95;
+        if (stats.count >= 2) wantIntervals[`${tableName(task)}/${controller}/${name}`] = stats.ci95;
       }
     }
   }
@@ -84,28 +87,30 @@ async function checkBench(page, bench, benchDir) {
     [`${names.length} intervals`, extra.length ? `extra ${extra.join(', ')}` : '', bad.join('; ')].filter((x) => x).join('; '));
 
   const claims = await page.evaluate(() => window.tandemReport.claimsTable());
-  const wantClaims = bench.tasks.flatMap((t) => (t.claims ?? []).map((c) => ({ task: t.task, ...c })));
+  const wantClaims = bench.tasks.flatMap((t) => (t.claims ?? []).map((c) => ({ table: tableName(t), ...c })));
   const wrong = [];
   wantClaims.forEach((c, i) => {
     const shown = claims[i];
-    const verdict = c.holds ? 'held' : 'failed';
-    if (!shown) { wrong.push(`${c.task}: '${c.claim}' missing`); return; }
+    if (!shown) { wrong.push(`${c.table}: '${c.claim}' missing`); return; }
     const interval = c.lhs.count >= 2 ? c.lhs.ci95 : null;
-    if (shown.task !== c.task || shown.claim !== c.claim || shown.verdict !== verdict
+    const judged = c.interval.kind === 'none' ? null : c.interval.ci95;
+    if (shown.task !== c.table || shown.claim !== c.claim || shown.verdict !== c.level
       || !sameNumber(shown.mean, c.lhs.mean) || !sameNumber(shown.bound, c.bound)
-      || (interval ? !sameInterval(shown.interval, interval) : shown.interval !== null)) {
-      wrong.push(`${c.task}: '${c.claim}': page ${JSON.stringify(shown)}`);
+      || (interval ? !sameInterval(shown.interval, interval) : shown.interval !== null)
+      || shown.judgedKind !== c.interval.kind
+      || (judged ? !sameInterval(shown.judged, judged) : shown.judged !== null)) {
+      wrong.push(`${c.table}: '${c.claim}': page ${JSON.stringify(shown)}`);
     }
   });
-  const held = wantClaims.filter((c) => c.holds).length;
+  const count = (level) => wantClaims.filter((c) => c.level === level).length;
   check('the claims tables equal bench.json', wantClaims.length > 0 && claims.length === wantClaims.length && wrong.length === 0,
-    `${claims.length} rows, ${wantClaims.length} claims (${held} held, ${wantClaims.length - held} failed)${wrong.length ? `; ${wrong.join('; ')}` : ''}`);
+    `${claims.length} rows, ${wantClaims.length} claims (${count('holds')} hold, ${count('holds on the mean')} on the mean only, ${count('fails')} fail)${wrong.length ? `; ${wrong.join('; ')}` : ''}`);
 
   const plots = (await page.evaluate(() => window.tandemReport.plotInfo())).filter((p) => p.kind === 'cycles');
   let curvesChecked = 0;
   for (const task of bench.tasks) {
     const cyclesOf = (r) => {
-      const file = join(benchDir, 'runs', task.task, r.controller, `seed-${r.seed}`, 'metrics.json');
+      const file = join(benchDir, 'runs', tableName(task), r.controller, `seed-${r.seed}`, 'metrics.json');
       return JSON.parse(readFileSync(file, 'utf8')).cycles ?? [];
     };
     const lengths = new Map();
@@ -117,8 +122,8 @@ async function checkBench(page, bench, benchDir) {
       for (const c of cycles) for (const [k, v] of Object.entries(c)) if (typeof v === 'number' || v === null) metricNames.add(k);
     }
     const points = Math.max(0, ...lengths.values());
-    const own = plots.filter((p) => p.title.startsWith(`${task.task}: `));
-    check(`${task.task}: ${metricNames.size} learning-curve plots`, own.length === metricNames.size, `${own.length} plots`);
+    const own = plots.filter((p) => p.title.startsWith(`${tableName(task)}: `));
+    check(`${tableName(task)}: ${metricNames.size} learning-curve plots`, own.length === metricNames.size, `${own.length} plots`);
     for (const p of own) {
       ++curvesChecked;
       check(`plot '${p.title}' draws ${points} cycles of ${lengths.size} controllers`,
@@ -239,7 +244,7 @@ async function main() {
       want = {};
       for (const task of metricsJson.tasks) {
         for (const [controller, metrics] of Object.entries(task.summary ?? {})) {
-          for (const [name, stats] of Object.entries(metrics)) want[`${task.task}/${controller}/${name}`] = stats.mean;
+          for (const [name, stats] of Object.entries(metrics)) want[`${tableName(task)}/${controller}/${name}`] = stats.mean;
         }
       }
       await checkBench(page, metricsJson, dirname(resolve(opts.metrics)));
