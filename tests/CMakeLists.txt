@@ -163,6 +163,14 @@ if(TARGET tandem)
                    moving-contact force-adapt --seeds 2 --jobs 2
                    --set env.stiffness_n_per_m=2000)
   set_tests_properties(report.bench_plant_tasks PROPERTIES LABELS report TIMEOUT 180)
+  # A claims file (tests/data/bench-variant) with a claim at each level and a variant: the page
+  # shows the variant's table, moving-contact[stiff], and every level with its interval.
+  add_test(NAME report.bench_variant
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/report/run_bench_browser_test.sh
+                   $<TARGET_FILE:tandem> ${CMAKE_BINARY_DIR}/test-output/report/bench_variant
+                   moving-contact --seeds 2 --jobs 2)
+  set_tests_properties(report.bench_variant PROPERTIES LABELS report TIMEOUT 180 ENVIRONMENT
+                       TANDEM_DATA_DIR=${PROJECT_SOURCE_DIR}/tests/data/bench-variant)
 endif()
 
 # bench: the performance gate (scripts/perf-gate.sh) on one driver under valgrind.
