@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -247,6 +248,35 @@ TEST_F(ClaimsFileTest, BadVariantsAreRefusedWithFileLineAndColumn) {
         << "text:\n"
         << c.text << "\nmessage: " << message << "\nexpected: " << c.message;
   }
+}
+
+// Every registered task's claims file in the source tree parses against its task (what the
+// bench would refuse with exit 2 is caught here); chair-push's Fig 2.7 claim is made on Fig 2.7's
+// setting, the straight push with the right hand.
+TEST(ClaimsFiles, EveryTasksFileParsesAndChairPushHasItsFig27Variant) {
+  const TaskRegistry registry = make_builtin_registry();
+  const std::filesystem::path dir = std::filesystem::path(TANDEM_SOURCE_DIR) / "tasks" / "claims";
+  int files = 0;
+  for (const Task* task : registry.tasks()) {
+    const auto path = dir / (task->describe().name + ".toml");
+    if (!std::filesystem::exists(path)) continue;
+    ++files;
+    EXPECT_NO_THROW(load_claims(path, task->describe())) << path;
+  }
+  EXPECT_GT(files, 0);
+  const Task& chair = registry.get("chair-push");
+  const ClaimsFile f = load_claims(dir / "chair-push.toml", chair.describe());
+  ASSERT_EQ(f.variants.size(), 1U);
+  const ClaimVariant& fig = f.variants[0];
+  EXPECT_EQ(fig.name, "fig2.7");
+  std::vector<std::string> set;
+  for (const auto& o : fig.overrides) set.push_back(o.name + "=" + std::get<std::string>(o.value));
+  // A TOML table's keys come in name order.
+  EXPECT_EQ(set, (std::vector<std::string>{"grasp.hands=right", "path.kind=straight"}));
+  EXPECT_EQ(fig.controllers(chair.describe()),
+            (std::vector<std::string>{"chair-control", "open-loop"}));
+  ASSERT_FALSE(fig.claims.empty());
+  EXPECT_EQ(fig.claims[0].text(), "chair-control.lateral_rms_m <= 0.3 * open-loop.lateral_rms_m");
 }
 
 }  // namespace
