@@ -115,6 +115,35 @@ TEST(BoxCarry, IlcNeverDropsTheBox) {
   EXPECT_EQ(o.result.metrics.get("box_dropped_any_epoch"), 0.0);
 }
 
+// ILC assumes each trial starts alike. Placed again by hand each epoch, up to 5 mm off along x
+// and y (uniform, seeded), the box still behaves as the claims say over seeds 1 to 3: uncoupled
+// it tilts (measured 6.64 +- 0.10 degrees over seeds 1-5), ILC reaches 1 degree at epoch 4 with
+// the final tilt never above the second epoch's, RRILC at epoch 2, none drops it. Where it stops
+// holding (README): the bowl's ILC is no longer monotone and the friction grasp of a 0.26 m box
+// turns in the palms.
+TEST(BoxCarry, TheClaimsHoldWithTheBoxPlacedAgainEachEpoch) {
+  for (const std::uint64_t seed : {1U, 2U, 3U}) {
+    const std::map<std::string, std::string> noise = {{"box.place_noise_m", "0.005"}};
+    const RunOutcome uncoupled = run_box("uncoupled", noise, seed);
+    const RunOutcome ilc = run_box("ilc", noise, seed);
+    const RunOutcome rrilc = run_box("rrilc", noise, seed);
+    const std::string what = "seed " + std::to_string(seed) + ": ";
+    for (const MetricSet& m : uncoupled.result.cycles) EXPECT_GE(m.get("tilt_deg"), 5.0) << what;
+    EXPECT_LE(ilc.result.metrics.get("epochs_to_converge"), 8.0) << what << describe(ilc);
+    const std::vector<double> t = tilts(ilc);
+    for (std::size_t e = 2; e < t.size(); ++e) EXPECT_LE(t[e], t[1]) << what << describe(ilc);
+    EXPECT_LT(rrilc.result.metrics.get("epochs_to_converge"),
+              ilc.result.metrics.get("epochs_to_converge"))
+        << what << describe(rrilc);
+    EXPECT_EQ(ilc.result.metrics.get("box_dropped_any_epoch"), 0.0) << what;
+    EXPECT_EQ(rrilc.result.metrics.get("box_dropped_any_epoch"), 0.0) << what;
+    // The placements differ from seed to seed and from epoch to epoch.
+    EXPECT_NE(uncoupled.result.cycles[0].get("tilt_deg"),
+              uncoupled.result.cycles[1].get("tilt_deg"))
+        << what;
+  }
+}
+
 // 20 ms of latency and one message in ten lost: the controllers extrapolate the peer's hand
 // and ILC (measured: epoch 4) and RRILC (epoch 2) still level the box within 10 epochs.
 TEST(BoxCarry, LearnersConvergeOverALateLossyChannel) {

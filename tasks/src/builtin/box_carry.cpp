@@ -34,6 +34,7 @@
 #include <limits>
 #include <memory>
 #include <numbers>
+#include <random>
 #include <span>
 #include <string>
 #include <utility>
@@ -56,6 +57,7 @@
 #include "tandem/tasks/bullet_arms.hpp"
 #include "tandem/tasks/epoch_worlds.hpp"
 #include "tandem/tasks/param_binding.hpp"
+#include "tandem/tasks/random_streams.hpp"
 #include "tandem/tasks/schema_pieces.hpp"
 #include "tandem/tasks/task.hpp"
 
@@ -109,6 +111,7 @@ struct BoxCarryConfig {
   double box_down_m = 0.0;
   double box_side_m = 0.0;
   double box_friction = 0.0;
+  double place_noise_m = 0.0;
   double hand_friction = 0.0;
   GraspMode grasp_mode = GraspMode::kWeld;
   double gap_m = 0.0;
@@ -183,6 +186,10 @@ ParamBinding<BoxCarryConfig> make_binding() {
          "grasp height below the midpoint of the hands' start positions");
   b.real("box.friction", &C::box_friction, 0.6, ParamRange::closed(0.0, 2.0), "",
          "friction of the object and the table");
+  b.real("box.place_noise_m", &C::place_noise_m, 0.0, ParamRange::closed(0.0, 0.03), "m",
+         "each epoch the object stands this far (at most; uniform per horizontal axis, seeded: "
+         "the init stream) from where the demonstrations expect it, as placed again by hand; "
+         "the robot is not told");
   b.real("hand.friction", &C::hand_friction, 1.0, ParamRange::closed(0.0, 2.0), "",
          "friction of the robot's links (the palms' rubber pads); Bullet multiplies it with the "
          "object's, so the default palm on the default box grips at 0.6");
@@ -1132,10 +1139,14 @@ class BoxCarryTask final : public Task {
                                                        std::move(arm.orientation), timeline, dt_s));
     }
     std::vector<BoxWorlds::Epoch> epoch_worlds;
+    std::mt19937_64& placing = context.streams[RngStream::kInit];
     for (int epoch = 0; epoch < c.epochs; ++epoch) {
       BoxWorlds::Epoch e;
+      const double dx_m = uniform_symmetric(placing, c.place_noise_m);
+      const double dy_m = uniform_symmetric(placing, c.place_noise_m);
+      const Eigen::Vector3d placed_W = object_W + Eigen::Vector3d(dx_m, dy_m, 0.0);
       e.arms = std::make_unique<BulletArmsWorld>(
-          build_scene(scene_spec(c, object_W, table_top_z_m, true), *context.assets), arm_specs());
+          build_scene(scene_spec(c, placed_W, table_top_z_m, true), *context.assets), arm_specs());
       for (int a = 0; a < 2; ++a) e.arms->set_robot_configuration(a, q0);
       World& w = e.arms->scene().world();
       const MultiBodyHandle robot = e.arms->scene().robot("armar");
