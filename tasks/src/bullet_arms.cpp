@@ -1,5 +1,6 @@
 #include "tandem/tasks/bullet_arms.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <utility>
@@ -7,10 +8,25 @@
 #include "tandem/core/check.hpp"
 #include "tandem/core/format.hpp"
 #include "tandem/core/input_error.hpp"
+#include "tandem/robots/dynamics.hpp"
 #include "tandem/robots/gravity.hpp"
 #include "tandem/robots/kinematics.hpp"
 
 namespace tandem {
+
+namespace {
+
+// Whether a joint limit may have acted on `dof` in the step that ended at (q, qdot): its rate at
+// the velocity limit (World's velocity constraint holds it there exactly), or its position within
+// kNearLimitRad of a position limit. The constraint's torque is in the residual, and no TCP force
+// explains it.
+constexpr double kNearLimitRad = 1e-3;
+bool at_a_limit(const RobotDof& dof, double q, double qdot) {
+  if (dof.velocity_limit > 0.0 && std::abs(qdot) >= (1.0 - 1e-9) * dof.velocity_limit) return true;
+  return q <= dof.lower + kNearLimitRad || q >= dof.upper - kNearLimitRad;
+}
+
+}  // namespace
 
 BulletArmsWorld::BulletArmsWorld(Scene scene, const std::vector<ArmSpec>& arms,
                                  const JointHold& hold)
@@ -41,7 +57,13 @@ BulletArmsWorld::BulletArmsWorld(Scene scene, const std::vector<ArmSpec>& arms,
                               Eigen::VectorXd::Constant(dofs, hold_.stiffness),
                               Eigen::VectorXd::Constant(dofs, hold_.damping),
                               {},
-                              true});
+                              true,
+                              false,
+                              RobotData(*model),
+                              {},
+                              {},
+                              {},
+                              -1});
     }
     Robot& robot = robots_[static_cast<std::size_t>(robot_slot[r])];
     Arm arm;
@@ -70,6 +92,16 @@ BulletArmsWorld::BulletArmsWorld(Scene scene, const std::vector<ArmSpec>& arms,
     arm.impedance.joint_damping = spec.joint_damping;
     arm.impedance.q_nullspace = Eigen::VectorXd::Zero(arm.chain->num_dofs());
     arm.tau = Eigen::VectorXd::Zero(robot.model->num_dofs());
+    if (spec.joint_torque_wrench) {
+      arm.joint_torque_wrench = true;
+      arm.tau_chain = Eigen::VectorXd::Zero(arm.chain->num_dofs());
+      if (!robot.senses_torques) {
+        robot.senses_torques = true;
+        robot.q_before = Eigen::VectorXd::Zero(robot.model->num_dofs());
+        robot.qdot_before = Eigen::VectorXd::Zero(robot.model->num_dofs());
+        robot.tau_ext = Eigen::VectorXd::Zero(robot.model->num_dofs());
+      }
+    }
     for (const ServoDof& servo : spec.servo_dofs) {
       const int dof = model.dof_index(servo.joint).value;
       if (dof < 0) {
@@ -198,6 +230,7 @@ void BulletArmsWorld::observe(int arm, ArmObservation& o) {
   }
   if (scene_.world().steps() == 0) {
     o.F_env_W.setZero();  // no reading yet
+    o.F_env_joint_W.setZero();
     return;
   }
   const Eigen::Isometry3d X_WS =
@@ -216,6 +249,49 @@ void BulletArmsWorld::observe(int arm, ArmObservation& o) {
       tau_contact_S_W + (p_WS - o.X_WTcp.translation()).cross(f_contact_W);
   o.F_env_W.head<3>() = -f_contact_W;
   o.F_env_W.tail<3>() = -tau_contact_Tcp_W;
+  if (a.joint_torque_wrench) {
+    joint_torque_wrench(arms_[static_cast<std::size_t>(arm)], robot, o.X_WTcp, o.F_env_joint_W);
+  } else {
+    o.F_env_joint_W.setZero();
+  }
+}
+
+void BulletArmsWorld::joint_torque_wrench(Arm& a, Robot& robot, const Eigen::Isometry3d& X_WTcp,
+                                          Vector6d& F_env_W) {
+  const World& world = scene_.world();
+  const RobotModel& model = *robot.model;
+  if (robot.residual_step != world.steps()) {
+    // robot.qdot is the velocity after the step (read_state()).
+    joint_torque_residual(model, robot.dynamics, robot.X_WB, world.params().gravity_W,
+                          robot.q_before, robot.qdot_before, robot.qdot, world.params().step_s,
+                          world.multibody(robot.handle).applied_joint_torques(), robot.tau_ext);
+    robot.residual_step = world.steps();
+  }  // robot.dynamics holds the kinematics of q_before
+  // The wrench on the arm at the TCP that best explains the chain's residual, at the step's start
+  // (tip_wrench_from_joint_torques() without the rows of the joints a limit held in the step).
+  const KinematicChain& chain = *a.chain;
+  const int n = chain.num_dofs();
+  auto J_W = robot.dynamics.J.leftCols(n);
+  chain_jacobian_W(model, robot.dynamics, chain, robot.X_WB, J_W);
+  for (int k = 0; k < n; ++k) {
+    const int dof = chain.dofs[static_cast<std::size_t>(k)].value;
+    a.tau_chain[k] = robot.tau_ext[dof];
+    if (at_a_limit(model.dofs()[static_cast<std::size_t>(dof)], robot.q[dof], robot.qdot[dof])) {
+      a.tau_chain[k] = 0.0;
+      J_W.col(k).setZero();
+    }
+  }
+  Eigen::Matrix<double, 6, 6> A = J_W * J_W.transpose();
+  A.diagonal().array() += kJointWrenchDamping * kJointWrenchDamping;
+  const Vector6d F_arm_W = A.ldlt().solve(J_W * a.tau_chain);
+  F_env_W = -F_arm_W;
+  if (a.load_mass_kg > 0.0) {
+    // The held load's weight, on the arm through the weld: not the environment's.
+    const Eigen::Vector3d weight_W = a.load_mass_kg * world.params().gravity_W;
+    const Eigen::Vector3d p_WLoad = world.body_pose(a.load).translation();
+    F_env_W.head<3>() += weight_W;
+    F_env_W.tail<3>() += (p_WLoad - X_WTcp.translation()).cross(weight_W);
+  }
 }
 
 void BulletArmsWorld::command(int arm, const ArmCommand& command) {
@@ -280,6 +356,10 @@ void BulletArmsWorld::step() {
   for (Robot& robot : robots_) {
     if (robot.dirty) sum_torques(robot);
     MultiBody& body = world.multibody(robot.handle);
+    if (robot.senses_torques) {
+      body.joint_positions(robot.q_before);
+      body.joint_velocities(robot.qdot_before);
+    }
     if (!robot.held.empty()) {
       // The joint servo of the dofs no arm commands runs at the physics rate.
       body.joint_positions(robot.q);

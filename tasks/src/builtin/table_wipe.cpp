@@ -18,9 +18,10 @@
 // and `wiped_area_m2`, the area of the table the pad's footprint swept while touching it (5 mm
 // cells).
 //
-// Coaching (P1 V, `coach.mode`): over a few periods a tutor pushes the tool along x over a window
-// of phases (an external force on the tool link, read only by the wrist sensor) or moves a marker
-// body beside the hand there (seen by the arm); the x weights learn it (P1 eq 17-19) while the
+// Coaching (P1 V, `coach.mode`): over a few periods a tutor pushes the arm along x over a window
+// of phases (an external force on the tool link or on the forearm, `coach.push_link`, sensed by
+// the wrist sensor or through the joint-torque residual, `coach.sensing`) or moves a marker body
+// beside the hand there (seen by the arm); the x weights learn it (P1 eq 17-19) while the
 // height adapts. `path_change_inside_m` / `path_change_outside_m`: how far the learned path moved
 // inside the window and outside it beyond a guard of at most one kernel spacing
 // (`tcp_path_change_*` for the TCP).
@@ -62,6 +63,8 @@ enum class RobotKind { kLwr, kArmar3 };
 enum class SurfaceShape { kFlat, kTilted, kCurved, kWavy };
 enum class ReferenceShape { kConstant, kSine };
 enum class CoachMode { kNone, kForce, kGesture };
+enum class CoachSensing { kWrist, kTorque };
+enum class CoachPushLink { kTool, kForearm };
 
 const ChoiceTable<RobotKind> kRobots{{"lwr", RobotKind::kLwr}, {"armar3", RobotKind::kArmar3}};
 const ChoiceTable<SurfaceShape> kSurfaces{{"flat", SurfaceShape::kFlat},
@@ -72,6 +75,10 @@ const ChoiceTable<ReferenceShape> kReferences{{"constant", ReferenceShape::kCons
                                               {"sine", ReferenceShape::kSine}};
 const ChoiceTable<CoachMode> kCoachModes{
     {"none", CoachMode::kNone}, {"force", CoachMode::kForce}, {"gesture", CoachMode::kGesture}};
+const ChoiceTable<CoachSensing> kCoachSensings{{"wrist", CoachSensing::kWrist},
+                                               {"torque", CoachSensing::kTorque}};
+const ChoiceTable<CoachPushLink> kCoachPushLinks{{"tool", CoachPushLink::kTool},
+                                                 {"forearm", CoachPushLink::kForearm}};
 const ChoiceTable<ForceAdaptationMethod> kMethods{
     {"velocity-resolved", ForceAdaptationMethod::kVelocityResolved},
     {"direct", ForceAdaptationMethod::kDirect},
@@ -79,14 +86,16 @@ const ChoiceTable<ForceAdaptationMethod> kMethods{
 const ChoiceTable<FrequencyMethod> kFrequencyMethods{{"afo-pool", FrequencyMethod::kAfoPool},
                                                      {"afo-fourier", FrequencyMethod::kAfoFourier}};
 
-// The wiping arm of a robot: its scene name, URDF, chain, and the tool link that carries the
-// wrist sensor and touches the table, with half its face in that link's x and y [m].
+// The wiping arm of a robot: its scene name, URDF, chain, the tool link that carries the wrist
+// sensor and touches the table, with half its face in that link's x and y [m], and the forearm
+// link a tutor may push on (coach.push_link = forearm), proximal to the wrist sensor.
 struct WipeRobot {
   const char* name;
   const char* urdf;
   const char* chain;
   const char* tool_link;
   Eigen::Vector2d tool_half_m;
+  const char* forearm_link;
 };
 
 // The LWR's pad on its flange is 40 x 40 mm, its face the TCP (robots/lwr/lwr.urdf); ARMAR-III's
@@ -95,9 +104,10 @@ struct WipeRobot {
 // most while its elbow does not overextend): it wipes tilted, with its end's lower edge.
 WipeRobot wipe_robot(RobotKind kind) {
   if (kind == RobotKind::kArmar3) {
-    return {"armar", "robots/armar3/armar3.urdf", "right_arm", "right_hand", {0.04, 0.02}};
+    return {"armar",      "robots/armar3/armar3.urdf", "right_arm", "right_hand",
+            {0.04, 0.02}, "right_underarm_link"};
   }
-  return {"lwr", "robots/lwr/lwr.urdf", "arm", "lwr_pad", {0.02, 0.02}};
+  return {"lwr", "robots/lwr/lwr.urdf", "arm", "lwr_pad", {0.02, 0.02}, "lwr_link_4"};
 }
 
 // The sponge (meshes/sponge.stl, 100 x 70 x 30 mm, its frame at the centre of its bottom face),
@@ -160,6 +170,8 @@ struct TableWipeConfig {
   double goal_force_rms_n = 0.0;
   double goal_contact = 0.0;
   CoachMode coach_mode = CoachMode::kNone;
+  CoachSensing coach_sensing = CoachSensing::kWrist;
+  CoachPushLink coach_push_link = CoachPushLink::kTool;
   int coach_first_period = 0;
   int coach_periods = 0;
   double coach_center_deg = 0.0;
@@ -289,9 +301,18 @@ ParamBinding<TableWipeConfig> make_binding() {
   b.real("goal.contact_fraction", &C::goal_contact, 0.95, ParamRange::closed(0.0, 1.0), "",
          "goal: the pad touches the table over at least this fraction of the last period");
   b.choice("coach.mode", &C::coach_mode, kCoachModes, CoachMode::kNone,
-           "coaching (P1 V) of the path along x: none; force, a tutor pushes the tool along x over "
-           "the coached window (the arm feels it only through its wrist sensor); gesture, a marker "
-           "held beside the path beyond the hand over the window repels the path (P1 eq 19)");
+           "coaching (P1 V) of the path along x: none; force, a tutor pushes the arm along x over "
+           "the coached window (coach.push_link; the arm feels it through coach.sensing); "
+           "gesture, a marker held beside the path beyond the hand over the window repels the "
+           "path (P1 eq 19)");
+  b.choice("coach.sensing", &C::coach_sensing, kCoachSensings, CoachSensing::kWrist,
+           "force mode: how the arm feels the tutor's push along x: wrist, its wrist F/T sensor "
+           "(blind to a push on the forearm); torque, the TCP force that best explains its "
+           "joint-torque residual (J^T least squares; feels a forearm push too, in part)");
+  b.choice("coach.push_link", &C::coach_push_link, kCoachPushLinks, CoachPushLink::kTool,
+           "force mode: where the tutor pushes: tool, the tool link at its origin (the wrist "
+           "sensor's side); forearm, the forearm link at its centre of mass (lwr_link_4, ARMAR's "
+           "right_underarm_link), where the wrist sensor cannot feel it");
   b.integer("coach.first_period", &C::coach_first_period, 2, ParamRange::closed(1, 1000),
             "first coached wiping period (counted from 0 at the first contact); the one before is "
             "the reference of path_change_*");
@@ -407,6 +428,9 @@ class WipeController final : public ArmController {
   void step(const ArmObservation& o, const PeerMessage* /*peer*/, ArmCommand& command) override {
     // The pad presses down on the table (a held sponge's weight is compensated with the tool's).
     measured_n_ = -o.F_env_W[2];
+    // The forces on the tool from outside as coaching senses them: the wrist's, or the joints'.
+    tutor_force_n_ =
+        -(c_.coach_sensing == CoachSensing::kTorque ? o.F_env_joint_W : o.F_env_W).head<3>();
     tcp_W_ = o.X_WTcp.translation();
     command.mode = CommandMode::kImpedance;
     command.X_WT = X_WT0_;
@@ -464,6 +488,8 @@ class WipeController final : public ArmController {
   double observed_phase_rad() const { return previous_phase_; }
   // The coaching error of this tick along x (P1 eq 17), forcing-term units.
   double coach_error() const { return coach_error_[0]; }
+  // The force from outside on the tool along x of W as coaching senses it (coach.sensing) [N].
+  double sensed_push_n() const { return tutor_force_n_.x(); }
   bool out_of_reach() const { return out_of_reach_; }
   double lowest_z_m() const { return z_; }
   // A new wiping period began at this tick (the DMP's phase wrapped through 2 pi).
@@ -495,13 +521,13 @@ class WipeController final : public ArmController {
     return adapt;
   }
 
-  // P1 V: the tutor's push as the wrist reads it (the force on the tool along x beyond the dead
-  // zone, eq 18) or the marker's repulsive field (eq 19, along x, away from the marker) is the
-  // learning error of the x weights (eq 17); the height weights stay the force adaptation's.
+  // P1 V: the tutor's push as the arm senses it (the force on the tool along x beyond the dead
+  // zone, eq 18, read by the wrist sensor or from the joint torques) or the marker's repulsive
+  // field (eq 19, along x, away from the marker) is the learning error of the x weights (eq 17);
+  // the height weights stay the force adaptation's (always from the wrist).
   void coach(const ArmObservation& o) {
     coach_error_[0] = 0.0;
     if (c_.coach_mode == CoachMode::kForce && o.coaching) {
-      tutor_force_n_ = -o.F_env_W.head<3>();
       force_coaching_error(push_params_, tutor_force_n_, push_error_);
       coach_error_[0] = push_error_.x();
     } else if (c_.coach_mode == CoachMode::kGesture && o.marker_seen) {
@@ -545,8 +571,9 @@ class WipeController final : public ArmController {
 };
 
 // The Bullet world with the tutor of P1 V in it. Over the coached periods the tutor watches the
-// arm's rhythm (its DMP phase) and, over the window of phases, pushes its tool along x (a force on
-// the tool link at its origin, World::add_link_force, which only the wrist sensor reads) or moves
+// arm's rhythm (its DMP phase) and, over the window of phases, pushes the arm along x
+// (World::add_link_force: on the tool link at its origin, which the wrist sensor reads, or on the
+// forearm link at its centre of mass, which only the joint torques feel) or moves
 // the marker body along with the hand, beside it (+y, clear of the arm) and beyond it along x
 // (away from the path's centre): from the field's radius at the window's edges in to
 // coach.marker_offset_m at its centre (the push's cos^2 profile), so that the repulsion of P1 eq 19
@@ -555,12 +582,14 @@ class WipeController final : public ArmController {
 class TutorWorld final : public EpisodeWorld {
  public:
   TutorWorld(const TableWipeConfig& c, BulletArmsWorld& world, const WipeController& arm,
-             MultiBodyHandle robot, int tool_link, BodyHandle marker, double path_centre_x_m)
+             MultiBodyHandle robot, int push_link, bool push_at_com, BodyHandle marker,
+             double path_centre_x_m)
       : c_(c),
         world_(world),
         arm_(arm),
         robot_(robot),
-        tool_link_(tool_link),
+        push_link_(push_link),
+        push_at_com_(push_at_com),
         marker_(marker),
         path_centre_x_m_(path_centre_x_m) {
     if (marker_.index >= 0) X_WMarkerParked_ = world_.scene().world().body_pose(marker_);
@@ -583,8 +612,10 @@ class TutorWorld final : public EpisodeWorld {
     if (now && c_.coach_mode == CoachMode::kForce) {
       push_n_ = c_.coach_force_n * coach_window_bump(c_, arm_.phase_rad());
       if (push_n_ != 0.0) {
-        world.add_link_force(robot_, tool_link_, Eigen::Vector3d(push_n_, 0.0, 0.0),
-                             world.multibody(robot_).link_pose(tool_link_).translation());
+        const MultiBody& body = world.multibody(robot_);
+        world.add_link_force(robot_, push_link_, Eigen::Vector3d(push_n_, 0.0, 0.0),
+                             push_at_com_ ? body.com_pose(push_link_).translation()
+                                          : body.link_pose(push_link_).translation());
       }
     }
     const bool show =
@@ -619,7 +650,8 @@ class TutorWorld final : public EpisodeWorld {
   BulletArmsWorld& world_;
   const WipeController& arm_;
   MultiBodyHandle robot_;
-  int tool_link_;
+  int push_link_;
+  bool push_at_com_;
   BodyHandle marker_;
   double path_centre_x_m_;
   Eigen::Isometry3d X_WMarkerParked_ = Eigen::Isometry3d::Identity();
@@ -661,6 +693,7 @@ class WipeHooks final : public EpisodeHooks {
     col_contact_ = trace.add_column("contact");
     if (c.coach_mode != CoachMode::kNone) {
       col_push_ = trace.add_column("tutor_force_x_n");
+      col_sensed_ = trace.add_column("sensed_force_x_n");
       col_coach_ = trace.add_column("coach_error");
       col_phase_ = trace.add_column("phase_rad");
     }
@@ -684,6 +717,7 @@ class WipeHooks final : public EpisodeHooks {
       trace_.set(col_contact_, touching ? 1.0 : 0.0);
       if (col_push_ >= 0) {
         trace_.set(col_push_, tutor_.push_n());
+        trace_.set(col_sensed_, arm_.sensed_push_n());
         trace_.set(col_coach_, arm_.coach_error());
         trace_.set(col_phase_, arm_.observed_phase_rad());
       }
@@ -823,6 +857,7 @@ class WipeHooks final : public EpisodeHooks {
   WindowMetrics cycles_;
   int col_x_, col_z_, col_desired_x_, col_desired_z_, col_force_, col_reference_, col_contact_;
   int col_push_ = -1;
+  int col_sensed_ = -1;
   int col_coach_ = -1;
   int col_phase_ = -1;
   std::vector<PathSample> reference_path_;
@@ -857,6 +892,7 @@ class TableWipeTask final : public BoundTask<TableWipeConfig> {
     const WipeRobot robot = wipe_robot(c.robot);
     refuse_unproducible_reference(c);
     refuse_coaching_without_reference(c);
+    refuse_force_settings_without_force_coaching(c);
     std::optional<DmpFile> loaded;
     if (!c.dmp_from.empty()) loaded = read_start_dmp(c.dmp_from);
     const double frequency_hz =
@@ -889,7 +925,7 @@ class TableWipeTask final : public BoundTask<TableWipeConfig> {
       BulletArmsWorld probe(build_scene(scene_spec(c, robot, Eigen::Vector3d::Zero(), 0.0, false,
                                                    Eigen::Vector3d(0.0, 0.0, -1.0)),
                                         *context.assets),
-                            arm_specs(robot));
+                            arm_specs(c, robot));
       const RobotModel& model = *probe.scene().robot_model(robot.name);
       q0 = start_configuration(c.robot, model);
       probe.set_robot_configuration(0, q0);
@@ -956,7 +992,7 @@ class TableWipeTask final : public BoundTask<TableWipeConfig> {
       marker.X_WB = X_WMarkerParked;
       spec.bodies.push_back(marker);
     }
-    BulletArmsWorld world(build_scene(spec, *context.assets), arm_specs(robot));
+    BulletArmsWorld world(build_scene(spec, *context.assets), arm_specs(c, robot));
     world.set_robot_configuration(0, q0);
     if (holds_sponge(c)) {
       // The hand holds the sponge where it was placed (a weld, felt by the wrist sensor); its
@@ -968,9 +1004,14 @@ class TableWipeTask final : public BoundTask<TableWipeConfig> {
       world.set_tool_load(0, scene.body("sponge"), kSpongeMassKg);
     }
     const MultiBodyHandle robot_handle = world.scene().robot(robot.name);
+    const bool on_forearm = c.coach_push_link == CoachPushLink::kForearm;
     TutorWorld tutor(
         c, world, arm, robot_handle,
-        world.scene().world().multibody(robot_handle).link_index(robot.tool_link),
+        world.scene()
+            .world()
+            .multibody(robot_handle)
+            .link_index(on_forearm ? robot.forearm_link : robot.tool_link),
+        on_forearm,
         c.coach_mode == CoachMode::kGesture ? world.scene().body("marker") : BodyHandle{},
         arm.dmp().goal()[0]);
     WipeHooks hooks(c, robot, context.trace, world, arm, tutor, table_centre, path_half_m,
@@ -1034,8 +1075,11 @@ class TableWipeTask final : public BoundTask<TableWipeConfig> {
   // 1e-3 kg m^2: the bound is a few N m s/rad at 1 ms). There it chattered at half the physics
   // rate against its velocity limit and shook the robot: the right wrist read its own hand's
   // shaking, +-1.7 N per axis sampled at one phase by a 500 Hz control, as a steady force.
-  static std::vector<ArmSpec> arm_specs(const WipeRobot& robot) {
+  // With coach.sensing = torque the arm also senses through its joint-torque residual.
+  static std::vector<ArmSpec> arm_specs(const TableWipeConfig& c, const WipeRobot& robot) {
     ArmSpec arm{robot.name, robot.chain, "wrist"};
+    arm.joint_torque_wrench =
+        c.coach_mode == CoachMode::kForce && c.coach_sensing == CoachSensing::kTorque;
     if (std::string_view(robot.name) == "armar") {
       for (const char* joint : {"left_shoulder1", "left_shoulder2", "left_upperarm", "left_elbow",
                                 "left_underarm", "left_wrist1", "left_wrist2"}) {
@@ -1081,6 +1125,21 @@ class TableWipeTask final : public BoundTask<TableWipeConfig> {
                        " and coach.periods = " + std::to_string(c.coach_periods) +
                        " must leave the last of periods = " + std::to_string(c.periods) +
                        " uncoached (the path's change is measured there)");
+    }
+  }
+
+  // coach.sensing and coach.push_link are of the tutor's push: set away from their defaults without
+  // it they would do nothing.
+  static void refuse_force_settings_without_force_coaching(const TableWipeConfig& c) {
+    if (c.coach_mode == CoachMode::kForce) return;
+    const std::string mode = choice_name(kCoachModes, c.coach_mode);
+    if (c.coach_sensing != CoachSensing::kWrist) {
+      throw InputError("coach.sensing = " + choice_name(kCoachSensings, c.coach_sensing) +
+                       " senses the tutor's push of coach.mode = force; got coach.mode = " + mode);
+    }
+    if (c.coach_push_link != CoachPushLink::kTool) {
+      throw InputError("coach.push_link = " + choice_name(kCoachPushLinks, c.coach_push_link) +
+                       " places the tutor's push of coach.mode = force; got coach.mode = " + mode);
     }
   }
 

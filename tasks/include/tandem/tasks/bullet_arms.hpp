@@ -37,6 +37,10 @@ struct ArmSpec {
   /// servo (a mobile platform's x, y and yaw): ArmCommand::servo_q and servo_qdot give their
   /// desired positions and velocities, in this order.
   std::vector<ServoDof> servo_dofs = {};
+  /// Fill ArmObservation::F_env_joint_W: the robot's joint-torque residual is taken over the
+  /// physics step before each observation (its joint positions and velocities are read before
+  /// every physics step). Off: F_env_joint_W stays zero and nothing of it is computed.
+  bool joint_torque_wrench = false;
 };
 
 /// The EpisodeWorld of Bullet tasks: a built Scene whose arms are driven by Cartesian impedance
@@ -60,6 +64,18 @@ struct ArmSpec {
 /// stands at rest where set_robot_configuration() put it: it would read its weight, which is
 /// subtracted).
 ///
+/// With ArmSpec::joint_torque_wrench the arm also senses its environment through its joints: the
+/// joint-torque residual of the robot's last physics step (robots/dynamics.hpp: the torques the
+/// step's motion needed by the robot model, minus the torques the motors applied, gravity
+/// compensation and joint servo included) is the joint torques of the external forces, exact for
+/// Bullet's semi-implicit step of a model that matches the URDF. Its chain's part, through a damped
+/// least-squares inverse of J^T at the step's start (damping kJointWrenchDamping), is the TCP
+/// wrench on the arm; minus a held load's weight (set_tool_load()), negated, it is
+/// F_env_joint_W. The tool's inertia is compensated there (it is in the model), a held load's is
+/// not. A joint a limit held in the step (its rate at its velocity limit, or its position within
+/// 1e-3 of a position limit) carries the limit's constraint torque, which no TCP force explains:
+/// its row is left out of the least squares.
+///
 /// The observed TCP twist is the TCP's in W, every moving dof of the robot included; the twist the
 /// impedance damps towards is the chain's own, relative to the chain's root link, so a controller
 /// whose platform moves (ArmSpec::servo_dofs) subtracts the platform's part from the TCP twist it
@@ -75,6 +91,10 @@ struct JointHold {
 
 class BulletArmsWorld final : public EpisodeWorld {
  public:
+  /// Damping [m] of the least-squares inverse of J^T behind ArmObservation::F_env_joint_W: it
+  /// biases the wrench by about (damping / sigma_min(J))^2, under 1e-5 away from singular poses.
+  static constexpr double kJointWrenchDamping = 1e-3;
+
   /// Takes the scene; throws InputError naming the arm for an unknown robot, chain or sensor,
   /// or a sensor on another robot.
   BulletArmsWorld(Scene scene, const std::vector<ArmSpec>& arms, const JointHold& hold = {});
@@ -124,6 +144,14 @@ class BulletArmsWorld final : public EpisodeWorld {
     Eigen::VectorXd hold_damping;
     std::vector<int> held;  // those dofs
     bool dirty = true;      // a command arrived since tau was summed
+    // Joint-torque sensing (some arm's ArmSpec::joint_torque_wrench): the state before the last
+    // physics step, and the residual of that step, computed at most once per step.
+    bool senses_torques = false;
+    RobotData dynamics;  // scratch of the residual, apart from `data` (the observed state's)
+    Eigen::VectorXd q_before;
+    Eigen::VectorXd qdot_before;
+    Eigen::VectorXd tau_ext;
+    std::int64_t residual_step = -1;  // World::steps() of tau_ext
   };
   struct Arm {
     int robot = 0;
@@ -138,11 +166,16 @@ class BulletArmsWorld final : public EpisodeWorld {
     CartesianTarget target;
     Eigen::VectorXd tau;     // this arm's torques on its robot's dofs
     std::vector<int> servo;  // robot dofs of ArmSpec::servo_dofs
+    bool joint_torque_wrench = false;
+    Eigen::VectorXd tau_chain;  // the residual's chain part
   };
   void read_state(Robot& robot);
   // The arms of robot slot `robot_slot` keep its current posture as their null-space reference.
   void keep_posture(int robot_slot);
   void sum_torques(Robot& robot);
+  // F_env_joint_W of arm `a` from its robot's residual over the last physics step.
+  void joint_torque_wrench(Arm& a, Robot& robot, const Eigen::Isometry3d& X_WTcp,
+                           Vector6d& F_env_W);
 
   Scene scene_;
   JointHold hold_;

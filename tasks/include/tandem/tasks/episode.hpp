@@ -56,6 +56,14 @@ struct ArmObservation {
   /// arm's wrist sensor measures it after subtracting the tool's known weight: positive along
   /// the direction the tool pushes.
   Vector6d F_env_W = Vector6d::Zero();
+  /// The same wrench (the tool's on its environment, about the TCP, in W) sensed without the wrist
+  /// sensor: from the joint-torque residual of the arm's last physics step (the joint torques of
+  /// every force from outside the arm: contacts, a tutor's hand, a grasped load's weight, the last
+  /// subtracted), as the TCP wrench that best explains them (J^T least squares). A force on a link
+  /// proximal to the wrist (a forearm) is felt here, mapped to its least-squares TCP equivalent;
+  /// the wrist sensor does not feel it. Filled by a Bullet arm whose ArmSpec asks for it, else
+  /// zero.
+  Vector6d F_env_joint_W = Vector6d::Zero();
   /// A tutor is coaching this arm now (P1 V: the tutor says so, as with a button on the arm).
   bool coaching = false;
   /// A coaching marker the arm's vision sees (P1 eq 19), position in W.
