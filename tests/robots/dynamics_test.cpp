@@ -170,5 +170,79 @@ TEST(Dynamics, TheJointTorqueResidualRecoversAKnownForce) {
               worst_joint_error, worst_relative_error);
 }
 
+// How much of a push on the LWR's elbow (lwr_link_4, proximal to the wrist sensor) the TCP wrench
+// from joint torques recovers, at table-wipe's start posture q = (0, 0.7, 0, -1.3, 0, 1.1, 0): the
+// arm in the x-z plane of W, its wrist spherical (joints 5-7 meet at lwr_link_6's origin). A push
+// f along x at the elbow's centre has torques on joint 2 only (joints 1 and 3 lie in the plane
+// with it, joint 4's axis passes through the point, joints 5-7 are beyond it). The one TCP wrench
+// with those torques is a force a u along the forearm's line, through the elbow and the wrist
+// (zero torque on joints 3-7), with the push's moment about joint 2: a = (r x f).e2 / (r x u).e2,
+// r from the shoulder to the elbow. So the least squares is exact (J^T F = tau) and what the TCP
+// feels of the push is a u_x / f_x along x (72 %) and a u_z / f_x along z (33 %, up). Tolerance:
+// the damped inverse's bias lambda^2 / (sigma_min^2 + lambda^2) of |F| (sigma_min at this pose).
+// A push across the plane (along y) moves the elbow along the arm's self-motion, which no TCP
+// wrench can explain: the least squares leaves out exactly tau's part along J's null space n,
+// |tau - J^T F| = |n . tau| (same tolerance).
+TEST(Dynamics, APushOnTheElbowMapsToTheTcpAlongTheForearm) {
+  const UrdfModel urdf = load_urdf(kSource / "robots/lwr/lwr.urdf");
+  const RobotModel model(urdf, load_chain_specs(kSource / "robots/lwr/lwr.chains.toml"));
+  const KinematicChain& chain = model.chain("arm");
+  RobotData data(model);
+  const int n = model.num_dofs();
+  Eigen::VectorXd q(n);
+  q << 0.0, 0.7, 0.0, -1.3, 0.0, 1.1, 0.0;
+  const Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+  forward_kinematics(model, data, q);
+  const LinkIndex elbow = model.link_index("lwr_link_4");
+  const Eigen::Vector3d p_shoulder =
+      link_pose_W(data, X_WB, model.link_index("lwr_link_2")).translation();
+  const Eigen::Vector3d p_elbow = link_pose_W(data, X_WB, elbow).translation();
+  const Eigen::Vector3d p_wrist =
+      link_pose_W(data, X_WB, model.link_index("lwr_link_6")).translation();
+  const Eigen::Vector3d p_tcp = link_pose_W(data, X_WB, model.link_index("lwr_tcp")).translation();
+  ASSERT_LT(std::abs(p_elbow.y()) + std::abs(p_wrist.y()) + std::abs(p_tcp.y()), 1e-12);
+
+  Eigen::MatrixXd J_elbow(6, n);
+  frame_jacobian(model, data, elbow, J_elbow);
+  Eigen::MatrixXd J_W(6, n);
+  chain_jacobian_W(model, data, chain, X_WB, J_W);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J_W, Eigen::ComputeFullV);
+  const double lambda = 1e-3;
+  const double sigma_min = svd.singularValues()[5];
+  const double bias = lambda * lambda / (sigma_min * sigma_min + lambda * lambda);
+
+  const double push_n = 15.0;
+  const Eigen::Vector3d f_W(push_n, 0.0, 0.0);
+  const Eigen::VectorXd tau = J_elbow.topRows(3).transpose() * f_W;
+  const Vector6d F = tip_wrench_from_joint_torques(model, data, chain, X_WB, tau, lambda);
+  const Eigen::Vector3d u = (p_wrist - p_elbow).normalized();
+  const Eigen::Vector3d e2 = Eigen::Vector3d::UnitY();  // joint 2's axis at q1 = 0, up to sign
+  const Eigen::Vector3d r = p_elbow - p_shoulder;
+  const double a = r.cross(f_W).dot(e2) / r.cross(u).dot(e2);
+  Vector6d F_expected;
+  F_expected << a * u, (p_wrist - p_tcp).cross(a * u);
+  EXPECT_LE((F - F_expected).norm(), bias * F_expected.norm() + 1e-9)
+      << F.transpose() << "\nexpected " << F_expected.transpose();
+  EXPECT_LT((J_W.transpose() * F - tau).norm(), bias * tau.norm() + 1e-9);
+  RecordProperty("tcp_share_x", std::to_string(F.x() / push_n));
+  RecordProperty("tcp_share_z", std::to_string(F.z() / push_n));
+  std::printf(
+      "an x push on the elbow maps to the TCP as %.3f of it along x, %.3f along z "
+      "(sigma_min %.3g)\n",
+      F.x() / push_n, F.z() / push_n, sigma_min);
+  EXPECT_NEAR(F.x() / push_n, 0.72, 0.01);  // the hand computation in the comment above
+
+  const Eigen::VectorXd tau_y = J_elbow.topRows(3).transpose() * Eigen::Vector3d(0.0, push_n, 0.0);
+  const Vector6d F_y = tip_wrench_from_joint_torques(model, data, chain, X_WB, tau_y, lambda);
+  const Eigen::VectorXd null = svd.matrixV().col(6);
+  EXPECT_NEAR((tau_y - J_W.transpose() * F_y).norm(), std::abs(null.dot(tau_y)),
+              bias * tau_y.norm() + 1e-9);
+  EXPECT_GT(std::abs(null.dot(tau_y)), 0.1 * tau_y.norm());  // a real loss, not rounding
+  std::printf(
+      "a y push on the elbow: %.3f of its joint torques lie along the self-motion, lost; "
+      "the TCP feels %.3f of it along y\n",
+      std::abs(null.dot(tau_y)) / tau_y.norm(), F_y.y() / push_n);
+}
+
 }  // namespace
 }  // namespace tandem

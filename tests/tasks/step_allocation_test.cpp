@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "malloc_counter.hpp"
@@ -48,7 +49,8 @@ TEST(StepAllocation, TaskLoopsDoNotAllocate) {
 }
 
 // Settings that run code the defaults do not: table-wipe's tutor pushing through
-// World::add_link_force and moving the gesture's marker body.
+// World::add_link_force (on the tool, and on the forearm sensed through the joint-torque residual)
+// and moving the gesture's marker body.
 TEST(StepAllocation, CoachedTableWipeDoesNotAllocate) {
   if (!test::kMallocCounterEnabled) {
     GTEST_SKIP() << "malloc is not countable under AddressSanitizer";
@@ -56,9 +58,17 @@ TEST(StepAllocation, CoachedTableWipeDoesNotAllocate) {
   const test::MallocCounter counter;
   const TaskRegistry registry = make_builtin_registry();
   const Task& task = registry.get("table-wipe");
-  for (const char* mode : {"force", "gesture"}) {
-    const ParamSet params =
-        resolve_params(task.describe(), {parse_set_argument(std::string("coach.mode=") + mode)});
+  for (const char* mode : {"force", "gesture", "torque"}) {
+    std::vector<ParamOverride> overrides;
+    if (std::string_view(mode) == "torque") {
+      for (const char* set :
+           {"coach.mode=force", "coach.sensing=torque", "coach.push_link=forearm"}) {
+        overrides.push_back(parse_set_argument(set));
+      }
+    } else {
+      overrides.push_back(parse_set_argument(std::string("coach.mode=") + mode));
+    }
+    const ParamSet params = resolve_params(task.describe(), overrides);
     std::vector<long> counts;
     counts.reserve(256);
     RunSettings settings;

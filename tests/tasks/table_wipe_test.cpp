@@ -4,10 +4,13 @@
 // the force from its wrist sensor.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <string>
+#include <string_view>
 #include <tuple>
 #include <vector>
 
@@ -302,6 +305,145 @@ TEST(TableWipe, CoachingChangesThePathOnlyInsideTheCoachedWindow) {
   }
 }
 
+// The mean of the force coaching sensed along x over the tutor's push, relative to the push, at
+// the ticks the push is above 5 N (the cos^2 bump's upper part, where friction's 1.8 N and the
+// sensing's noise weigh least).
+double sensed_share_of_push(const RunOutcome& o) {
+  const int push = o.trace.find_column("tutor_force_x_n");
+  const int sensed = o.trace.find_column("sensed_force_x_n");
+  double sum = 0.0;
+  int count = 0;
+  for (std::size_t row = 0; row < o.trace.rows(); ++row) {
+    const double p = o.trace.value(row, push);
+    if (p > 5.0) {
+      sum += o.trace.value(row, sensed) / p;
+      ++count;
+    }
+  }
+  return count > 0 ? sum / count : 0.0;
+}
+
+// Coaching through the joint torques (issue 10: the tutor's force "sensed only through the
+// joint-torque residual or the wrist sensor"). The tutor pushes the LWR's forearm (lwr_link_4, the
+// elbow, proximal to the wrist sensor) instead of its tool; with coach.sensing = torque the arm
+// feels it as the TCP force that best explains its joint-torque residual and the learned path
+// moves inside the coached window (measured 5.2 mm at the defaults, against 11.2 mm for the same
+// push on the tool: the TCP feels 61 % of a forearm push, its dead zone takes 3 N of it) and at
+// most 10 % of that outside beyond the guard (measured 3.9 % at the defaults; 0.5 to 9.0 %, the
+// last with 15 kernels; 4.2 to 6.1 mm inside), over the same
+// settings as the wrist's claim above. With coach.sensing = wrist the same push is not felt: the
+// path moves 0.2 um inside (the metric's interpolation, below WithoutCoachingThePathRepeats' 2e-5
+// m), so it is the residual that senses it. Gesture coaching does not sense forces: coach.sensing
+// is refused there (below).
+TEST(TableWipe, CoachingByAPushOnTheForearmIsFeltThroughTheJointTorques) {
+  for (const auto& set : std::vector<std::map<std::string, std::string>>{
+           {},
+           {{"coach.center_deg", "270"}, {"coach.width_deg", "90"}},
+           {{"dmp.kernels", "50"}},
+           {{"dmp.kernels", "15"}},
+           {{"surface.shape", "tilted"}},
+           {{"controller", "diff"}}}) {
+    std::map<std::string, std::string> s = set;
+    const std::string controller = s.contains("controller") ? s.at("controller") : "direct";
+    s.erase("controller");
+    s["coach.mode"] = "force";
+    s["coach.push_link"] = "forearm";
+    s["coach.sensing"] = "torque";
+    const RunOutcome o = run_wipe(controller, s);
+    std::string what = controller;
+    for (const auto& [k, v] : s) what += " " + k + "=" + v;
+    SCOPED_TRACE(what);
+    ASSERT_TRUE(o.result.status.is_ok()) << describe(o);
+    const double inside = o.result.metrics.get("path_change_inside_m");
+    const double outside = o.result.metrics.get("path_change_outside_m");
+    EXPECT_GT(inside, 0.003);
+    EXPECT_LE(outside, 0.1 * inside) << inside << " " << outside;
+    if (set.empty()) {
+      s["coach.sensing"] = "wrist";
+      const RunOutcome blind = run_wipe(controller, s);
+      ASSERT_TRUE(blind.result.status.is_ok()) << describe(blind);
+      EXPECT_LT(blind.result.metrics.get("path_change_inside_m"), 2e-5);
+      EXPECT_LT(blind.result.metrics.get("path_change_inside_m"), 0.01 * inside);
+    }
+  }
+}
+
+// What coaching senses of the tutor's push along x, against the push (the trace's
+// sensed_force_x_n over tutor_force_x_n where the push exceeds 5 N). A push on the tool: the wrist
+// and the joint torques both read it whole (measured 1.02 and 1.01; the wrist reads the tool's
+// inertia too, the residual does not, so both carry the table's friction, 0.3 x 6 N at most,
+// about 0.1 of the push there: +-0.1). On the forearm: the joint torques give 61 % of it (the J^T
+// least squares maps an elbow push to a force along the forearm, 72 % along x at the start
+// posture, dynamics_test; the wiping postures and the friction move it: +-0.1 around the
+// measured 0.61); the wrist 3 % (the tool's inertia as the arm is shoved; below 0.1). The paths
+// agree: for a push on the tool the two sensings move the path inside the window alike (11.1 and
+// 11.2 mm, within 5 %).
+TEST(TableWipe, TheJointTorquesFeelAForearmPushTheWristDoesNot) {
+  std::map<std::string, double> share;
+  std::map<std::string, double> inside;
+  for (const char* sensing : {"wrist", "torque"}) {
+    for (const char* link : {"tool", "forearm"}) {
+      const RunOutcome o = run_wipe(
+          "direct",
+          {{"coach.mode", "force"}, {"coach.sensing", sensing}, {"coach.push_link", link}});
+      ASSERT_TRUE(o.result.status.is_ok()) << describe(o);
+      const std::string key = std::string(sensing) + " " + link;
+      share[key] = sensed_share_of_push(o);
+      inside[key] = o.result.metrics.get("path_change_inside_m");
+    }
+  }
+  EXPECT_NEAR(share["wrist tool"], 1.0, 0.1);
+  EXPECT_NEAR(share["torque tool"], 1.0, 0.1);
+  EXPECT_NEAR(share["torque forearm"], 0.61, 0.1);
+  EXPECT_LT(std::abs(share["wrist forearm"]), 0.1);
+  EXPECT_NEAR(inside["torque tool"], inside["wrist tool"], 0.05 * inside["wrist tool"]);
+  for (const auto& [key, value] : share) {
+    std::printf("%s: sensed %.3f of the push, path moved %.4f m inside\n", key.c_str(), value,
+                inside[key]);
+  }
+}
+
+// On ARMAR-III (its right forearm, right_underarm_link, pushed at its centre of mass; 500 Hz
+// control) the joint torques feel the push too (measured 1.05 of it along x: the TCP's least-
+// squares equivalent of a push on ARMAR's forearm is about the push) and the wrist does not (the
+// path moves 0.04 um). What does not hold at the default 3 N dead zone: after the window, as the
+// pushed arm swings back, the residual reads 3 to 4 N of the hand's contact along x where the
+// wrist reads less, and the path moves 12.6 % of its inside change outside (4.5 % with the wrist
+// and a push on the tool). A 4 N dead zone holds it: measured 42 mm inside, 8.3 % outside.
+TEST(TableWipe, ArmarFeelsAPushOnItsForearmThroughItsJointTorques) {
+  std::map<std::string, std::string> s{{"robot", "armar3"},         {"control.rate_hz", "500"},
+                                       {"coach.mode", "force"},     {"coach.push_link", "forearm"},
+                                       {"coach.sensing", "torque"}, {"coach.dead_zone_n", "4"}};
+  const RunOutcome o = run_wipe("direct", s);
+  ASSERT_TRUE(o.result.status.is_ok()) << describe(o);
+  const double inside = o.result.metrics.get("path_change_inside_m");
+  EXPECT_GT(inside, 0.005);
+  EXPECT_LE(o.result.metrics.get("path_change_outside_m"), 0.1 * inside);
+  s["coach.sensing"] = "wrist";
+  const RunOutcome blind = run_wipe("direct", s);
+  ASSERT_TRUE(blind.result.status.is_ok()) << describe(blind);
+  EXPECT_LT(blind.result.metrics.get("path_change_inside_m"), 2e-5);
+}
+
+// coach.sensing and coach.push_link belong to the tutor's push: set without it, they are refused
+// naming themselves.
+TEST(TableWipe, PushSettingsWithoutAPushAreRefused) {
+  EXPECT_EQ(test::message_of([] {
+              run_wipe("direct", {{"coach.mode", "gesture"}, {"coach.sensing", "torque"}});
+            }),
+            "coach.sensing = torque senses the tutor's push of coach.mode = force; got "
+            "coach.mode = gesture");
+  EXPECT_EQ(test::message_of([] {
+              run_wipe("direct", {{"coach.push_link", "forearm"}});
+            }),
+            "coach.push_link = forearm places the tutor's push of coach.mode = force; got "
+            "coach.mode = none");
+  const std::string message = test::message_of([] {
+    run_wipe("direct", {{"coach.sensing", "joints"}});
+  });
+  EXPECT_NE(message.find("coach.sensing"), std::string::npos) << message;
+}
+
 // Without a tutor the learned path along x does not change (only the height adapts): the x weights
 // are untouched and the DMP repeats its period. What is left is the metric's linear interpolation
 // of the path between 10 ms samples at the phase bins' centres, at most A (3 Omega)^2 dt^2 / 8 =
@@ -330,14 +472,19 @@ TEST(TableWipe, CoachingWithoutAnUncoachedLastPeriodIsRefused) {
   EXPECT_NE(message.find("metric.guard_kernels"), std::string::npos) << message;
 }
 
-// The moving marker and the tutor's pushes are as deterministic as the rest: the same seed gives
-// the same trace.
+// The moving marker and the tutor's pushes, wrist-sensed or through the joint torques, are as
+// deterministic as the rest: the same seed gives the same trace.
 TEST(TableWipe, CoachedRunsRepeatByteForByte) {
-  for (const char* mode : {"force", "gesture"}) {
-    const std::map<std::string, std::string> set{{"coach.mode", mode},
-                                                 {"periods", "3"},
-                                                 {"coach.first_period", "1"},
-                                                 {"coach.periods", "1"}};
+  for (const char* mode : {"force", "gesture", "torque"}) {
+    std::map<std::string, std::string> set{{"coach.mode", mode},
+                                           {"periods", "3"},
+                                           {"coach.first_period", "1"},
+                                           {"coach.periods", "1"}};
+    if (std::string_view(mode) == "torque") {
+      set["coach.mode"] = "force";
+      set["coach.sensing"] = "torque";
+      set["coach.push_link"] = "forearm";
+    }
     EXPECT_EQ(run_wipe("direct", set, 3).trace.to_csv(), run_wipe("direct", set, 3).trace.to_csv());
   }
 }
