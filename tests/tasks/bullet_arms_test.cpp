@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <string>
 
@@ -101,6 +102,7 @@ TEST(BulletArms, TwoArmsOfOneRobotHoldStillWithItsGravityAddedOnce) {
     // several-newton weight).
     EXPECT_LT(arm->last_.F_env_W.head<3>().norm(), 0.05) << arm->last_.F_env_W.transpose();
     EXPECT_LT(arm->last_.F_env_W.tail<3>().norm(), 0.01) << arm->last_.F_env_W.transpose();
+    EXPECT_EQ(arm->last_.F_env_joint_W, Vector6d::Zero());  // not asked for (ArmSpec)
   }
   EXPECT_EQ(right.last_.q.size(), 7);
 }
@@ -118,7 +120,9 @@ TEST(BulletArms, APadPressedIntoATableReadsTheImpedanceForce) {
   table.X_WB.translation() = Eigen::Vector3d(0.55, 0.0, table_top_z / 2);
   spec.bodies.push_back(table);
   spec.sensors.push_back({"wrist", "lwr", "lwr_pad"});
-  BulletArmsWorld world(build_scene(spec, assets()), {{"lwr", "arm", "wrist"}});
+  ArmSpec arm_spec{"lwr", "arm", "wrist"};
+  arm_spec.joint_torque_wrench = true;
+  BulletArmsWorld world(build_scene(spec, assets()), {arm_spec});
   const RobotModel& model = *world.scene().robot_model("lwr");
   // Start hovering 4 cm above the table, the pad facing down.
   Eigen::Isometry3d X_WTarget = Eigen::Isometry3d::Identity();
@@ -143,6 +147,19 @@ TEST(BulletArms, APadPressedIntoATableReadsTheImpedanceForce) {
   const Eigen::Vector3d& f = arm.last_.F_env_W.head<3>();
   EXPECT_NEAR(f.z(), -1000.0 * depth_m, 0.02 * 1000.0 * depth_m) << f.transpose();
   EXPECT_LT(f.head<2>().norm(), 0.05 * 1000.0 * depth_m);
+  // The joint torques read the same push on the table (at the pad's face, the TCP, where its TCP
+  // equivalent is exact): the residual of the last step is the contact's impulse over it, as the
+  // wrist's reading. Measured: the normal force equal to 0.5 mN; along the table they differ by
+  // 0.29 N and about z by 0.12 N m, a cause not traced (the wrist reads the tool's inertia, -m a,
+  // the residual does not). Bounds: 0.01 N normal, 0.5 N and 0.3 N m for the rest.
+  const Vector6d& F_joint = arm.last_.F_env_joint_W;
+  const Vector6d difference = F_joint - arm.last_.F_env_W;
+  EXPECT_LT(std::abs(difference.z()), 0.01) << F_joint.transpose() << "\n"
+                                            << arm.last_.F_env_W.transpose();
+  EXPECT_LT(difference.head<2>().norm(), 0.5);
+  EXPECT_LT(difference.tail<3>().norm(), 0.3);
+  std::printf("joint torques less the wrist: %g N normal, %g N along, %g N m\n", difference.z(),
+              difference.head<2>().norm(), difference.tail<3>().norm());
 }
 
 // ARMAR-III's right hand holds a 50 g sponge welded under it (table-wipe's tool). At rest in free
@@ -171,7 +188,9 @@ TEST(BulletArms, AHeldToolLoadIsCompensatedAtRestInFreeAir) {
       sponge.mesh = "meshes/sponge.stl";
       sponge.mass_kg = kSpongeKg;
       spec.bodies.push_back(sponge);
-      BulletArmsWorld world(build_scene(spec, assets()), {{"armar", "right_arm", "wrist"}});
+      ArmSpec arm_spec{"armar", "right_arm", "wrist"};
+      arm_spec.joint_torque_wrench = true;
+      BulletArmsWorld world(build_scene(spec, assets()), {arm_spec});
       const RobotModel& model = *world.scene().robot_model("armar");
       Eigen::VectorXd q = model.neutral_configuration();
       q[model.dof_index("right_shoulder1").value] = -0.15;
@@ -190,6 +209,7 @@ TEST(BulletArms, AHeldToolLoadIsCompensatedAtRestInFreeAir) {
       ArmObservation o;
       world.observe(0, o);
       EXPECT_EQ(o.F_env_W, Vector6d::Zero());  // no reading before the first step
+      EXPECT_EQ(o.F_env_joint_W, Vector6d::Zero());
       // table-wipe's impedance at 500 Hz, the hand held where it is.
       ArmCommand command;
       command.X_WT = o.X_WTcp;
@@ -198,12 +218,16 @@ TEST(BulletArms, AHeldToolLoadIsCompensatedAtRestInFreeAir) {
       command.stiffness_nm_per_rad = Eigen::Vector3d::Constant(100.0);
       command.damping_nms_per_rad = Eigen::Vector3d::Constant(1.0);
       double worst_n = 0.0;
+      double worst_joint_n = 0.0;
       Eigen::Vector3d mean_N = Eigen::Vector3d::Zero();
+      Eigen::Vector3d mean_joint_N = Eigen::Vector3d::Zero();
       for (int tick = 0; tick < 1000; ++tick) {
         world.observe(0, o);
         if (tick >= 900) {
           worst_n = std::max(worst_n, o.F_env_W.head<3>().norm());
           mean_N += o.F_env_W.head<3>() / 100.0;
+          worst_joint_n = std::max(worst_joint_n, o.F_env_joint_W.head<3>().norm());
+          mean_joint_N += o.F_env_joint_W.head<3>() / 100.0;
         }
         world.command(0, command);
         world.step();
@@ -216,11 +240,15 @@ TEST(BulletArms, AHeldToolLoadIsCompensatedAtRestInFreeAir) {
           (0.7 + kSpongeKg) * (X_WS.linear().transpose() * Eigen::Vector3d(0.0, 0.0, -g));
       const Wrench& raw_S = w.sensor_wrench(world.scene().sensor("wrist"));
       EXPECT_LT((raw_S.head<3>() - weight_S).norm(), 0.25) << raw_S.transpose();
+      // The joint torques read the same: the weld carries the sponge's weight into the arm, and
+      // the load data subtracts it (same bounds).
       if (with_load) {
         EXPECT_LT(worst_n, 0.25) << mean_N.transpose();
+        EXPECT_LT(worst_joint_n, 0.25) << mean_joint_N.transpose();
       } else {
         // The sponge's weight: the tool seems to pull up on its environment by m g.
         EXPECT_NEAR(mean_N.z(), kSpongeKg * g, 0.1) << mean_N.transpose();
+        EXPECT_NEAR(mean_joint_N.z(), kSpongeKg * g, 0.1) << mean_joint_N.transpose();
       }
     }
   }
