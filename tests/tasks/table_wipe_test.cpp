@@ -408,7 +408,7 @@ TEST(TableWipe, TheJointTorquesFeelAForearmPushTheWristDoesNot) {
 // squares equivalent of a push on ARMAR's forearm is about the push) and the wrist does not (the
 // path moves 0.04 um). What does not hold at the default 3 N dead zone: after the window, as the
 // pushed arm swings back, the residual reads 3 to 4 N of the hand's contact along x where the
-// wrist reads less, and the path moves 12.6 % of its inside change outside (4.5 % with the wrist
+// wrist reads less, and the path moves 12.6 % of its inside change outside (5.0 % with the wrist
 // and a push on the tool). A 4 N dead zone holds it: measured 42 mm inside, 8.3 % outside.
 TEST(TableWipe, ArmarFeelsAPushOnItsForearmThroughItsJointTorques) {
   std::map<std::string, std::string> s{{"robot", "armar3"},         {"control.rate_hz", "500"},
