@@ -95,6 +95,23 @@ void BM_TableWipePeriodDiff(benchmark::State& state) {
 }
 BENCHMARK(BM_TableWipePeriodDiff)->Unit(benchmark::kMillisecond);
 
+// table-wipe coached by a push on the forearm, sensed through the joint-torque residual (a
+// Newton-Euler pass and a 6x6 solve per control tick, the state read before every physics step):
+// three periods, the second coached, against the same with the wrist's sensing.
+void run_coached_wipe(benchmark::State& state, const char* sensing) {
+  run_bullet(
+      state, "table-wipe", "diff",
+      {tandem::parse_set_argument("periods=3"), tandem::parse_set_argument("coach.mode=force"),
+       tandem::parse_set_argument("coach.first_period=1"),
+       tandem::parse_set_argument("coach.periods=1"),
+       tandem::parse_set_argument("coach.push_link=forearm"),
+       tandem::parse_set_argument(std::string("coach.sensing=") + sensing)});
+}
+void BM_TableWipeCoachedTorque(benchmark::State& state) { run_coached_wipe(state, "torque"); }
+void BM_TableWipeCoachedWrist(benchmark::State& state) { run_coached_wipe(state, "wrist"); }
+BENCHMARK(BM_TableWipeCoachedTorque)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TableWipeCoachedWrist)->Unit(benchmark::kMillisecond);
+
 // chair-push: the whole statechart (plan, approach, grasp, push, release) with a one-hand grasp
 // (the 12-dof weighted IK every tick) and with both hands.
 void BM_ChairPushOneHand(benchmark::State& state) {
