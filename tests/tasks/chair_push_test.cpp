@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -198,6 +199,30 @@ TEST(ChairPush, AGraspThatSlipsIsLost) {
       run_chair("chair-control", {{"grasp.hands", "right"}, {"grasp.slip_m", "0.002"}});
   EXPECT_EQ(lost.result.status.to_string(), "failed:lost-grasp in PushChair");
   EXPECT_EQ(lost.result.states.back().name, "Failed");
+}
+
+// The wrists read the hands' contacts, not the simulation: while the hands reach over the
+// chair's back (GraspChair, mostly in free air; the hands' own weight is compensated and their
+// accelerations of at most about 1 m/s^2 give well under 1 N) each wrist's median reading stays
+// under 5 N (measured 1.2 and 1.3 N). With the full rotational damping of the push (12 N m s/rad)
+// on the empty hand, the explicit 1 ms step made ARMAR's light wrist chatter: 20 N median.
+TEST(ChairPush, TheWristsReadLittleWhileTheHandsReach) {
+  const RunOutcome o = run_chair("chair-control");
+  ASSERT_TRUE(o.result.status.is_ok()) << describe(o);
+  const int state = o.trace.find_column("state");
+  ASSERT_GE(state, 0);
+  for (const char* column : {"right_wrist_force_n", "left_wrist_force_n"}) {
+    const int f = o.trace.find_column(column);
+    ASSERT_GE(f, 0) << column;
+    std::vector<double> reach;
+    for (std::size_t row = 0; row < o.trace.rows(); ++row) {
+      if (o.trace.value(row, state) == 3.0) reach.push_back(o.trace.value(row, f));
+    }
+    ASSERT_GT(reach.size(), 100U) << column;
+    std::nth_element(reach.begin(), reach.begin() + static_cast<std::ptrdiff_t>(reach.size() / 2),
+                     reach.end());
+    EXPECT_LT(reach[reach.size() / 2], 5.0) << column;
+  }
 }
 
 TEST(ChairPush, SameSeedSameTrace) {

@@ -183,6 +183,7 @@ struct ChairPushConfig {
   double yaw_damping = 0.0;
   double hip_stiffness = 0.0;
   double hip_damping = 0.0;
+  double empty_hand_damping = 0.0;
   double hold_stiffness = 0.0;
   double hold_damping = 0.0;
   double goal_position_m = 0.0;
@@ -263,7 +264,7 @@ ParamBinding<ChairPushConfig> make_binding() {
          "after the path's time the push goes on this long (the chair comes to rest)");
   b.real("phase.release_s", &C::release_s, 0.5, ParamRange::closed(0.0, 10.0), "s",
          "the hands open and the robot stands still");
-  b.real("grasp.tolerance_m", &C::grasp_tolerance_m, 0.03, positive, "m",
+  b.real("grasp.tolerance_m", &C::grasp_tolerance_m, 0.01, positive, "m",
          "a hand closes once its TCP is this close to its grasp point");
   b.real("grasp.above_m", &C::grasp_above_m, 0.04, ParamRange::closed(0.0, 0.2), "m",
          "the TCP grasps this far above the back's top (the palm on its edge)");
@@ -288,6 +289,12 @@ ParamBinding<ChairPushConfig> make_binding() {
          "a base pose counts only if each hand's reachability map reached its grasp orientation "
          "within this angle (the 6D map's orientation bins); 0: position only");
   b.include(&C::impedance, impedance_binding("impedance", {1000.0, 1000.0, 40.0, 80.0, 12.0}));
+  b.real("impedance.empty_hand_damping_nms_per_rad", &C::empty_hand_damping, 2.0, positive,
+         "N m s/rad",
+         "the TCP rotational damping while the hand holds nothing (reaching, after the release): "
+         "the damping is explicit at the 1 ms step, and ARMAR's light wrist chatters above about "
+         "2 (its wrist then reads 20 to 50 N in free air); welded to the 12 kg chair it takes "
+         "impedance.damping_nms_per_rad");
   b.real("platform.stiffness_n_per_m", &C::platform_stiffness, 40000.0, positive, "N/m",
          "platform x and y servo stiffness");
   b.real("platform.damping_ns_per_m", &C::platform_damping, 4000.0, positive, "N s/m",
@@ -779,7 +786,7 @@ class ChairArmController final : public ArmController {
                   .slerp(minimum_jerk(s / 0.7), Eigen::Quaterniond(goal.linear()))
                   .toRotationMatrix();
           command.V_WT_W.setZero();
-          c_.impedance.apply(command);
+          apply_impedance(command);
         } else {
           hold_joints(o, command);
         }
@@ -876,13 +883,22 @@ class ChairArmController final : public ArmController {
     command.mode = CommandMode::kImpedance;
     command.X_WT = o.X_WTcp * arm_relative(o.q).inverse() * X_RH_hold_;
     command.V_WT_W.setZero();
+    apply_impedance(command);
+  }
+  // The arm's Cartesian impedance gains, the rotational damping lowered while the hand holds
+  // nothing (`impedance.empty_hand_damping_nms_per_rad`).
+  void apply_impedance(ArmCommand& command) const {
     c_.impedance.apply(command);
+    if (!plan_.welded[static_cast<std::size_t>(arm_)]) {
+      command.damping_nms_per_rad.setConstant(
+          std::min(c_.impedance.damping_nms_per_rad, c_.empty_hand_damping));
+    }
   }
   void hold_pose(ArmCommand& command) const {
     command.mode = CommandMode::kImpedance;
     command.X_WT = hold_pose_W_;
     command.V_WT_W.setZero();
-    c_.impedance.apply(command);
+    apply_impedance(command);
   }
 
   // The chair controller (report Fig 2.6): the commanded chair pose moves with the path's
@@ -979,7 +995,7 @@ class ChairArmController final : public ArmController {
     command.mode = CommandMode::kImpedance;
     command.X_WT = tip_pose_W(data_, *chain_, X_WB_);
     command.V_WT_W.noalias() = J_.rightCols(7) * dq_.tail(7);
-    c_.impedance.apply(command);
+    apply_impedance(command);
   }
 
   const ChairPushConfig& c_;
@@ -1116,7 +1132,10 @@ class PushChair {
 class Release {
  public:
   static void enter(const LoopContext& x) {
-    for (int a = 0; a < 2; ++a) x.world.release(x.grasps[a]);
+    for (int a = 0; a < 2; ++a) {
+      x.world.release(x.grasps[a]);
+      x.plan.welded[a] = false;
+    }
   }
   static Transition step(const LoopContext& x) {
     if (x.t_s >= x.c.release_s) return {StateId::kDone, {}};
