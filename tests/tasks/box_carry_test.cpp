@@ -51,6 +51,16 @@ std::string describe(const RunOutcome& o) {
   return s;
 }
 
+// What refusing a scenario says: the InputError's message, or "no error" when it runs.
+std::string message(const std::map<std::string, std::string>& set) {
+  try {
+    run_box("ilc", set);
+  } catch (const InputError& e) {
+    return std::string(e.what());
+  }
+  return std::string("no error");
+}
+
 // Every epoch runs in a freshly built world, so an uncoupled controller, which learns nothing,
 // repeats its first epoch exactly; the demonstrations' 16 cm height offset tilts the box by more
 // than 5 degrees at the end of the carry (measured 6.68: the welds and the wrists' rotational
@@ -254,14 +264,6 @@ TEST(BoxCarry, IlcLevelsAFrictionGraspWithoutDroppingIt) {
 // A friction grasp that cannot hold is refused before the run: no friction at all, a weight the
 // impedance cannot press against, and a carry where the right palm cannot stay flat.
 TEST(BoxCarry, FrictionGraspsThatCannotHoldAreRefused) {
-  const auto message = [](const std::map<std::string, std::string>& set) {
-    try {
-      run_box("ilc", set);
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
   const std::string none = message(friction({{"box.friction", "0"}}));
   EXPECT_NE(none.find("hand.friction * box.friction = 0"), std::string::npos) << none;
   const std::string heavy = message(friction({{"box.mass_kg", "15"}}));
@@ -319,14 +321,6 @@ TEST(BoxCarry, OnTheBowlRrilcLevelsBeforeIlcAndStaysLevel) {
 // Scenarios the hands cannot reach are refused before the run, naming the parameter and the
 // limit found by inverse kinematics; a width outside the demonstration library is refused too.
 TEST(BoxCarry, OutOfReachScenariosAreRefusedNamingTheLimit) {
-  const auto message = [](const std::map<std::string, std::string>& set) {
-    try {
-      run_box("ilc", set);
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
   const std::string carry = message({{"carry.y_m", "0.4"}});
   EXPECT_NE(carry.find("carry.y_m = 0.4 is out of reach"), std::string::npos) << carry;
   EXPECT_NE(carry.find("a carry of at most"), std::string::npos) << carry;

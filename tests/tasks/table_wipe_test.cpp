@@ -269,6 +269,17 @@ TEST(TableWipe, APathLearnedOnTheLwrIsReplayedOnArmarHoldingTheSponge) {
   std::filesystem::remove(saved);
 }
 
+// The settings the coaching claims are checked at: the default window, another window, 50 and
+// 15 kernels, the tilted table and Diff ("controller" names the run's controller).
+std::vector<std::map<std::string, std::string>> coaching_settings() {
+  return {{},
+          {{"coach.center_deg", "270"}, {"coach.width_deg", "90"}},
+          {{"dmp.kernels", "50"}},
+          {{"dmp.kernels", "15"}},
+          {{"surface.shape", "tilted"}},
+          {{"controller", "diff"}}};
+}
+
 // Coaching (P1 V) along x, by the tutor's push (felt only by the wrist sensor) and by the marker's
 // gesture field: the learned path (the DMP's command) moves at least 5 mm inside the coached window
 // (60 degrees around 90 by default; measured 11.2 mm pushed, 9.3 mm by gesture) between the period
@@ -280,13 +291,7 @@ TEST(TableWipe, APathLearnedOnTheLwrIsReplayedOnArmarHoldingTheSponge) {
 // 16 to 19 % outside): not asserted.
 TEST(TableWipe, CoachingChangesThePathOnlyInsideTheCoachedWindow) {
   for (const char* mode : {"force", "gesture"}) {
-    for (const auto& set : std::vector<std::map<std::string, std::string>>{
-             {},
-             {{"coach.center_deg", "270"}, {"coach.width_deg", "90"}},
-             {{"dmp.kernels", "50"}},
-             {{"dmp.kernels", "15"}},
-             {{"surface.shape", "tilted"}},
-             {{"controller", "diff"}}}) {
+    for (const auto& set : coaching_settings()) {
       std::map<std::string, std::string> s = set;
       const std::string controller = s.contains("controller") ? s.at("controller") : "direct";
       s.erase("controller");
@@ -336,13 +341,7 @@ double sensed_share_of_push(const RunOutcome& o) {
 // m), so it is the residual that senses it. Gesture coaching does not sense forces: coach.sensing
 // is refused there (below).
 TEST(TableWipe, CoachingByAPushOnTheForearmIsFeltThroughTheJointTorques) {
-  for (const auto& set : std::vector<std::map<std::string, std::string>>{
-           {},
-           {{"coach.center_deg", "270"}, {"coach.width_deg", "90"}},
-           {{"dmp.kernels", "50"}},
-           {{"dmp.kernels", "15"}},
-           {{"surface.shape", "tilted"}},
-           {{"controller", "diff"}}}) {
+  for (const auto& set : coaching_settings()) {
     std::map<std::string, std::string> s = set;
     const std::string controller = s.contains("controller") ? s.at("controller") : "direct";
     s.erase("controller");
