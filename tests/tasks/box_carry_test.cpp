@@ -327,6 +327,10 @@ TEST(BoxCarry, OutOfReachScenariosAreRefusedNamingTheLimit) {
   const std::string wide = message({{"box.width_m", "0.8"}, {"dmp.source", "fit"}});
   EXPECT_NE(wide.find("box.width_m = 0.8 is out of reach"), std::string::npos) << wide;
   EXPECT_NE(wide.find("span objects up to"), std::string::npos) << wide;
+  const std::string hip = message({{"carry.hip_yaw_deg", "55"}});
+  EXPECT_NE(hip.find("carry.hip_yaw_deg = 55 turns the hip beyond its joint limits"),
+            std::string::npos)
+      << hip;
   const std::string library = message({{"box.width_m", "0.6"}});
   EXPECT_NE(library.find("outside the demonstration library"), std::string::npos) << library;
 }

@@ -1116,6 +1116,7 @@ class BoxCarryTask final : public Task {
           arm_specs());
       model = probe.scene().robot_model("armar");
       q0 = start_configuration(*model);
+      refuse_hip_beyond_limits(c, *model, q0);
       for (int a = 0; a < 2; ++a) {
         probe.set_robot_configuration(a, q0);
         X_WTcp0[static_cast<std::size_t>(a)] = probe.tcp_pose(a);
@@ -1273,6 +1274,23 @@ class BoxCarryTask final : public Task {
         format_double(c.impedance.stiffness_xy_n_per_m) +
         " N/m presses with the palm at most half the object's width (" + metres(limit_m) +
         " m) inside its side");
+  }
+
+  // The torso's turn must end within the hip's joint limits (its servo would stop there).
+  static void refuse_hip_beyond_limits(const BoxCarryConfig& c, const RobotModel& model,
+                                       const Eigen::VectorXd& q0) {
+    const DofIndex hip = model.dof_index("hip_yaw");
+    const double to_rad = q0[hip.value] + c.hip_yaw_deg * std::numbers::pi / 180.0;
+    const double lower = model.lower_limits()[hip.value];
+    const double upper = model.upper_limits()[hip.value];
+    if (to_rad >= lower - 1e-9 && to_rad <= upper + 1e-9) return;
+    const auto deg = [](double rad) {
+      return format_double(std::round(rad * 180.0 / std::numbers::pi));
+    };
+    throw InputError("carry.hip_yaw_deg = " + format_double(c.hip_yaw_deg) +
+                     " turns the hip beyond its joint limits: from its start at " +
+                     deg(q0[hip.value]) + " degrees it can turn by " + deg(lower - q0[hip.value]) +
+                     " to " + deg(upper - q0[hip.value]) + " degrees");
   }
 
   static void refuse_outside_library(const BoxCarryConfig& c) {
