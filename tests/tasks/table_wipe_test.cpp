@@ -168,6 +168,22 @@ TEST(TableWipe, APathLearnedOnTheLwrIsReplayedOnArmar) {
   std::filesystem::remove(saved);
 }
 
+// Diff's gain is given for a 100 Hz control and scaled by the control rate (its ILWR updates
+// once per tick). ARMAR-III at its 500 Hz then keeps the table from the second period and the
+// force error falls to a quarter of the first period's by the sixth (measured 3.47, 0.91, 0.51,
+// 0.37, 0.30, 0.25 N); unscaled, five times the updates per second diverged (37 to 47 N).
+TEST(TableWipe, DiffOnArmarAtItsControlRateConverges) {
+  const RunOutcome o = run_wipe("diff", {{"robot", "armar3"}, {"control.rate_hz", "500"}});
+  ASSERT_EQ(o.result.cycles.size(), 6U) << describe(o);
+  EXPECT_TRUE(o.result.status.is_ok()) << describe(o);
+  for (std::size_t p = 1; p < o.result.cycles.size(); ++p) {
+    EXPECT_GE(o.result.cycles[p].get("contact_fraction"), 0.95) << describe(o);
+  }
+  EXPECT_LT(o.result.cycles.back().get("force_rms_n"),
+            0.25 * o.result.cycles.front().get("force_rms_n"))
+      << describe(o);
+}
+
 // dmp.from names the file and says what it expected when the file is missing, is not JSON, or
 // holds another DMP; "" (the default) learns from the demonstration.
 TEST(TableWipe, ABadStartDmpIsRefusedNamingTheFile) {

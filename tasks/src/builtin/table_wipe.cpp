@@ -125,6 +125,9 @@ constexpr int kContactTicks = 3;
 // Joint servo gains of ARMAR's idle left arm [N m/rad, N m s/rad] (arm_specs()).
 constexpr double kIdleArmStiffness = 50.0;
 constexpr double kIdleArmDamping = 1.0;
+// The control rate adapt.k_diff is given for [Hz]: Diff's ILWR updates once per control tick, so
+// the gain is scaled by this over the control rate (the adaptation per second stays the same).
+constexpr double kDiffGainRateHz = 100.0;
 // Cells of the wiped-area grid [m].
 constexpr double kCellM = 0.005;
 // The gesture's marker is held this far to the side (+y of W) of the path, clear of the arm [m].
@@ -292,7 +295,9 @@ ParamBinding<TableWipeConfig> make_binding() {
   b.real("adapt.k_direct", &C::k_direct, 1.0, positive, "1/N",
          "Direct gain k_l (P1 eq 14), forcing-term units per N");
   b.real("adapt.k_diff", &C::k_diff, 1.5e-3, positive, "m/N",
-         "Diff gain k_l (P1 eq 16), path displacement per N");
+         "Diff gain k_l (P1 eq 16), path displacement per N, given for a 100 Hz control: the "
+         "learner updates once per tick, so the task scales it by 100 Hz / control.rate_hz (at "
+         "ARMAR's 500 Hz, 3e-4; unscaled it presses ARMAR's hand at about 45 N)");
   b.real("adapt.p_floor", &C::p_floor, 0.1, positive, "",
          "lower bound on the ILWR P_i (keeps Direct and Diff adapting)");
   b.include(&C::impedance, impedance_binding("impedance", {1000.0, 500.0, 100.0, 60.0, 1.0}));
@@ -516,7 +521,7 @@ class WipeController final : public ArmController {
     adapt.force_gain_m_per_n_s = c.k_p;
     adapt.derivative_gain_m_per_n = c.k_d;
     adapt.direct_gain_per_n = c.k_direct;
-    adapt.diff_gain_m_per_n = c.k_diff;
+    adapt.diff_gain_m_per_n = c.k_diff * kDiffGainRateHz / c.world.control_rate_hz;
     adapt.p_floor = c.p_floor;
     return adapt;
   }
