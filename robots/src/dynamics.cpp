@@ -108,9 +108,14 @@ Vector6d tip_wrench_from_joint_torques(const RobotModel& model, RobotData& data,
   }
   auto J_W = data.J.leftCols(n);
   chain_jacobian_W(model, data, chain, X_WB, J_W);
+  return damped_tip_wrench(J_W, tau_chain, damping);
+}
+
+Vector6d damped_tip_wrench(const Eigen::Ref<const Eigen::Matrix<double, 6, Eigen::Dynamic>>& J_W,
+                           const Eigen::Ref<const Eigen::VectorXd>& tau, double damping) {
   Eigen::Matrix<double, 6, 6> A = J_W * J_W.transpose();
   A.diagonal().array() += damping * damping;
-  const Vector6d b = J_W * tau_chain;
+  const Vector6d b = J_W * tau;
   return A.ldlt().solve(b);
 }
 

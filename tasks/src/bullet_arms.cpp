@@ -1,6 +1,5 @@
 #include "tandem/tasks/bullet_arms.hpp"
 
-#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <utility>
@@ -268,7 +267,7 @@ void BulletArmsWorld::joint_torque_wrench(Arm& a, Robot& robot, const Eigen::Iso
     robot.residual_step = world.steps();
   }  // robot.dynamics holds the kinematics of q_before
   // The wrench on the arm at the TCP that best explains the chain's residual, at the step's start
-  // (tip_wrench_from_joint_torques() without the rows of the joints a limit held in the step).
+  // (as tip_wrench_from_joint_torques(), without the joints a limit held in the step).
   const KinematicChain& chain = *a.chain;
   const int n = chain.num_dofs();
   auto J_W = robot.dynamics.J.leftCols(n);
@@ -281,10 +280,7 @@ void BulletArmsWorld::joint_torque_wrench(Arm& a, Robot& robot, const Eigen::Iso
       J_W.col(k).setZero();
     }
   }
-  Eigen::Matrix<double, 6, 6> A = J_W * J_W.transpose();
-  A.diagonal().array() += kJointWrenchDamping * kJointWrenchDamping;
-  const Vector6d F_arm_W = A.ldlt().solve(J_W * a.tau_chain);
-  F_env_W = -F_arm_W;
+  F_env_W = -damped_tip_wrench(J_W, a.tau_chain, kJointWrenchDamping);
   if (a.load_mass_kg > 0.0) {
     // The held load's weight, on the arm through the weld: not the environment's.
     const Eigen::Vector3d weight_W = a.load_mass_kg * world.params().gravity_W;

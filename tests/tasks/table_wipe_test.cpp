@@ -285,6 +285,19 @@ TEST(TableWipe, APathLearnedOnTheLwrIsReplayedOnArmarHoldingTheSponge) {
   std::filesystem::remove(saved);
 }
 
+// The run's controller of a coaching setting ("direct" unless it names one), taken out of it.
+std::string take_controller(std::map<std::string, std::string>& set) {
+  const std::string controller = set.contains("controller") ? set.at("controller") : "direct";
+  set.erase("controller");
+  return controller;
+}
+
+// "what k=v ..." for a failure's trace.
+std::string settings_text(std::string what, const std::map<std::string, std::string>& set) {
+  for (const auto& [k, v] : set) what += " " + k + "=" + v;
+  return what;
+}
+
 // The settings the coaching claims are checked at: the default window, another window, 50 and
 // 15 kernels, the tilted table and Diff ("controller" names the run's controller).
 std::vector<std::map<std::string, std::string>> coaching_settings() {
@@ -309,13 +322,10 @@ TEST(TableWipe, CoachingChangesThePathOnlyInsideTheCoachedWindow) {
   for (const char* mode : {"force", "gesture"}) {
     for (const auto& set : coaching_settings()) {
       std::map<std::string, std::string> s = set;
-      const std::string controller = s.contains("controller") ? s.at("controller") : "direct";
-      s.erase("controller");
+      const std::string controller = take_controller(s);
       s["coach.mode"] = mode;
       const RunOutcome o = run_wipe(controller, s);
-      std::string what = std::string(mode) + " " + controller;
-      for (const auto& [k, v] : s) what += " " + k + "=" + v;
-      SCOPED_TRACE(what);
+      SCOPED_TRACE(settings_text(std::string(mode) + " " + controller, s));
       ASSERT_TRUE(o.result.status.is_ok()) << describe(o);
       const double inside = o.result.metrics.get("path_change_inside_m");
       const double outside = o.result.metrics.get("path_change_outside_m");
@@ -359,15 +369,12 @@ double sensed_share_of_push(const RunOutcome& o) {
 TEST(TableWipe, CoachingByAPushOnTheForearmIsFeltThroughTheJointTorques) {
   for (const auto& set : coaching_settings()) {
     std::map<std::string, std::string> s = set;
-    const std::string controller = s.contains("controller") ? s.at("controller") : "direct";
-    s.erase("controller");
+    const std::string controller = take_controller(s);
     s["coach.mode"] = "force";
     s["coach.push_link"] = "forearm";
     s["coach.sensing"] = "torque";
     const RunOutcome o = run_wipe(controller, s);
-    std::string what = controller;
-    for (const auto& [k, v] : s) what += " " + k + "=" + v;
-    SCOPED_TRACE(what);
+    SCOPED_TRACE(settings_text(controller, s));
     ASSERT_TRUE(o.result.status.is_ok()) << describe(o);
     const double inside = o.result.metrics.get("path_change_inside_m");
     const double outside = o.result.metrics.get("path_change_outside_m");

@@ -392,16 +392,20 @@ double object_mass_kg(const BoxCarryConfig& c) {
   return c.object == CarriedObject::kBox ? c.box_mass_kg : c.bowl_mass_kg;
 }
 
-// Friction grasp: how far inside the object's side each hand's demonstration reaches, so that
-// the impedance presses each palm with `grasp.safety_factor` times the normal force friction
-// needs to carry the weight, N = s m g / (2 mu) (Bullet's friction is the product of the two
-// colliders'), and at least `grasp.min_force_n`. A 2 kg box at mu 0.6 and safety 2: 32.7 N,
-// 3.3 cm at 1000 N/m.
+// Friction grasp: the grip's friction coefficient (Bullet's is the product of the two
+// colliders') and the normal force each palm presses with, `grasp.safety_factor` times what
+// friction needs to carry the weight, N = s m g / (2 mu), and at least `grasp.min_force_n`.
+double grip_friction(const BoxCarryConfig& c) { return c.hand_friction * c.box_friction; }
+double grip_force_n(const BoxCarryConfig& c) {
+  const double g = WorldParams().gravity_W.norm();
+  return std::max(c.grip_min_n, c.grip_safety * object_mass_kg(c) * g / (2.0 * grip_friction(c)));
+}
+
+// How far inside the object's side each hand's demonstration reaches so that the impedance
+// presses the palm with grip_force_n(). A 2 kg box at mu 0.6 and safety 2: 32.7 N, 3.3 cm at
+// 1000 N/m.
 double squeeze_depth_m(const BoxCarryConfig& c) {
-  const double mu = c.hand_friction * c.box_friction;
-  const double normal_n =
-      std::max(c.grip_min_n, c.grip_safety * object_mass_kg(c) * 9.81 / (2.0 * mu));
-  return normal_n / c.impedance.stiffness_xy_n_per_m;
+  return grip_force_n(c) / c.impedance.stiffness_xy_n_per_m;
 }
 
 // Where the hands hold an object whose palm faces are `width_m` apart: arm 0 (the right arm,
@@ -1251,12 +1255,10 @@ class BoxCarryTask final : public Task {
                      reach.miss);
   }
 
-  // The library's Gaussian process interpolates between its widths; beyond them it falls back
-  // to the library's mean, which is no DMP for the scenario's width.
   // A friction grasp whose palms would have to reach deeper into the object than its own
   // half width (or that has no friction at all) cannot press hard enough to hold it.
   static void refuse_weak_grip(const BoxCarryConfig& c) {
-    const double mu = c.hand_friction * c.box_friction;
+    const double mu = grip_friction(c);
     const double limit_m = 0.5 * object_width_m(c);
     if (mu > 0.0 && squeeze_depth_m(c) <= limit_m) return;
     if (mu <= 0.0) {
@@ -1264,7 +1266,7 @@ class BoxCarryTask final : public Task {
           "grasp.mode = friction cannot hold the object: hand.friction * "
           "box.friction = 0, and without friction the palms hold nothing");
     }
-    const double needed_n = squeeze_depth_m(c) * c.impedance.stiffness_xy_n_per_m;
+    const double needed_n = grip_force_n(c);
     throw InputError(
         "grasp.mode = friction cannot hold the object: hand.friction * box.friction = " +
         format_double(mu) + " needs " + format_double(std::round(needed_n)) +
@@ -1293,6 +1295,8 @@ class BoxCarryTask final : public Task {
                      " to " + deg(upper - q0[hip.value]) + " degrees");
   }
 
+  // The library's Gaussian process interpolates between its widths; beyond them it falls back
+  // to the library's mean, which is no DMP for the scenario's width.
   static void refuse_outside_library(const BoxCarryConfig& c) {
     const bool box = c.object == CarriedObject::kBox;
     const auto& widths = box ? kBoxLibraryWidths : kBowlLibraryDiameters;

@@ -41,6 +41,12 @@ void joint_torque_residual(const RobotModel& model, RobotData& data, const Eigen
 /// on a link proximal to the tip has no exact tip equivalent (its torques on the joints beyond
 /// that link are zero): what comes out is the least-squares one. Needs forward_kinematics() of the
 /// chain's path; uses data.J as scratch. No allocation.
+/// The damped least-squares wrench of tip_wrench_from_joint_torques() for a given tip Jacobian
+/// J_W (6 x n, in W) and joint torques tau (size n): (J_W J_W^T + damping^2 I)^-1 J_W tau. A
+/// column of J_W set to zero, with its torque, leaves that joint out. No allocation.
+Vector6d damped_tip_wrench(const Eigen::Ref<const Eigen::Matrix<double, 6, Eigen::Dynamic>>& J_W,
+                           const Eigen::Ref<const Eigen::VectorXd>& tau, double damping);
+
 Vector6d tip_wrench_from_joint_torques(const RobotModel& model, RobotData& data,
                                        const KinematicChain& chain, const Eigen::Isometry3d& X_WB,
                                        const Eigen::Ref<const Eigen::VectorXd>& tau_chain,
